@@ -1,0 +1,154 @@
+"""The ``assembly-sim`` command line: thin calls into the library.
+
+Exit codes: 0 success, 1 a regression found (``check``), 2 bad input, 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tomllib
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from .schema import ScenarioError
+
+__all__ = ["bundled_scenarios", "main", "resolve_scenario"]
+
+SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
+
+
+def bundled_scenarios() -> list[Path]:
+    """Every scenario file shipped in the repository's ``scenarios/`` folder."""
+    return sorted(SCENARIO_DIR.rglob("*.toml"))
+
+
+def resolve_scenario(name: str) -> Path:
+    """A path as given, or a bundled scenario by its name (``thesis/least_squares``)."""
+    path = Path(name)
+    if path.exists():
+        return path
+    bundled = SCENARIO_DIR / (name if name.endswith(".toml") else name + ".toml")
+    return bundled if bundled.exists() else path
+
+
+def _load(args: argparse.Namespace):
+    from .scenario import load, with_changes
+
+    scenario = load(resolve_scenario(args.scenario), tuple(args.set or ()))
+    changes = {}
+    if args.seed is not None:
+        changes["seed"] = args.seed
+    if args.steps is not None:
+        changes["steps"] = args.steps
+    return with_changes(scenario, **changes) if changes else scenario
+
+
+def _progress_bar(total: int, quiet: bool, desc: str):
+    """A tqdm bar that appears only on a TTY and only for runs longer than a second."""
+    if quiet or not sys.stderr.isatty():
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit="step", delay=1.0, file=sys.stderr, leave=False)
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from .runner import run
+    from .storage import write_result
+
+    scenario = _load(args)
+    bar = _progress_bar(scenario.steps, args.quiet, scenario.name)
+    done = 0
+
+    def progress(k: int) -> None:
+        nonlocal done
+        if bar is not None and k - done >= max(1, scenario.steps // 200):
+            bar.update(k - done)
+            done = k
+
+    try:
+        result = run(scenario, progress=progress if bar is not None else None)
+    finally:
+        if bar is not None:
+            bar.close()
+    out = write_result(result, args.out)
+    if not args.quiet:
+        s = result.summary
+        print(
+            f"{s['scenario']}: {s['robots']} robots, {s['steps']} steps, mean error "
+            f"{s['initial_error']:.4g} -> {s['final_error']:.4g} in {s['wall_seconds']:.2f} s;"
+            f" wrote {out}/summary.json"
+        )
+    return 0
+
+
+def _describe(path: Path) -> str:
+    try:
+        table = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (OSError, tomllib.TOMLDecodeError):
+        return "(unreadable)"
+    lines = str(table.get("description", "")).strip().splitlines()
+    return lines[0] if lines else ""
+
+
+def cmd_list(args: argparse.Namespace) -> int:
+    rows = [(str(p.relative_to(SCENARIO_DIR).with_suffix("")), p) for p in bundled_scenarios()]
+    width = max((len(name) for name, _ in rows), default=0)
+    for name, path in rows:
+        print(f"{name:<{width}}  {_describe(path)}")
+    return 0
+
+
+def _add_scenario_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", help="scenario file, or a bundled name (see `assembly-sim list`)")
+    p.add_argument("--seed", type=int, help="override the scenario's seed")
+    p.add_argument("--steps", type=int, help="override the number of control steps")
+    p.add_argument(
+        "--set", action="append", metavar="KEY=VALUE",
+        help="override any scenario key by its dotted name, e.g. --set robots.count=60",
+    )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="assembly-sim",
+        description="Steer many robots with one shared command.",
+    )
+    parser.add_argument("--version", action="version", version=f"assembly-sim {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("run", help="run a scenario headless and write its results")
+    _add_scenario_args(p)
+    p.add_argument("--out", required=True, metavar="DIR", help="where summary.json goes")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("list", help="list the bundled scenarios")
+    p.set_defaults(func=cmd_list)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if getattr(args, "steps", None) is not None and args.steps < 1:
+        parser.error(f"--steps {args.steps}: expected a whole number >= 1")
+    if getattr(args, "seed", None) is not None and args.seed < 0:
+        parser.error(f"--seed {args.seed}: expected a whole number >= 0")
+    func: Callable[[argparse.Namespace], int] = args.func
+    try:
+        return func(args)
+    except ScenarioError as err:
+        print(f"assembly-sim: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("assembly-sim: interrupted; nothing was written under the final names",
+              file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

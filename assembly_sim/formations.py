@@ -1,0 +1,126 @@
+"""Formations: n points spelling a word, on a line, a box, a circle or a grid.
+
+Every function returns an ``(n, 2)`` float array in scenario length units. Points are
+ordered along the shape, so robot i of one formation is sent to point i of the next.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+
+from .scenario import Formation
+
+__all__ = ["box", "circle", "formation_points", "grid", "line", "word", "word_outline"]
+
+
+def _sample_polylines(polylines: list[np.ndarray], n: int) -> np.ndarray:
+    """n points evenly spaced by arc length along closed polylines, shape (n, 2)."""
+    segments = []
+    for poly in polylines:
+        closed = np.vstack([poly, poly[:1]])
+        segments.append(np.stack([closed[:-1], closed[1:]], axis=1))
+    seg = np.concatenate(segments)  # (m, 2, 2)
+    lengths = np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1)
+    keep = lengths > 0
+    seg, lengths = seg[keep], lengths[keep]
+    ends = np.cumsum(lengths)
+    at = (np.arange(n) + 0.5) * (ends[-1] / n)
+    index = np.searchsorted(ends, at, side="right").clip(max=len(seg) - 1)
+    frac = (at - (ends[index] - lengths[index])) / lengths[index]
+    return seg[index, 0] + frac[:, None] * (seg[index, 1] - seg[index, 0])
+
+
+@lru_cache(maxsize=32)
+def word_outline(text: str) -> tuple[np.ndarray, ...]:
+    """The glyph outlines of ``text`` as closed polylines, 1 unit wide, centred at 0.
+
+    matplotlib's bundled DejaVu Sans Bold supplies the glyphs, so every machine gets
+    the same points (the thesis does not print its own word coordinates).
+    """
+    from matplotlib.font_manager import FontProperties
+    from matplotlib.textpath import TextPath
+
+    prop = FontProperties(family="DejaVu Sans", weight="bold")
+    path = TextPath((0.0, 0.0), text, size=1.0, prop=prop)
+    polygons = [np.asarray(p, dtype=float) for p in path.to_polygons(closed_only=True)]
+    polygons = [p[:-1] if np.allclose(p[0], p[-1]) else p for p in polygons if len(p) > 2]
+    allpts = np.concatenate(polygons)
+    low, high = allpts.min(axis=0), allpts.max(axis=0)
+    scale = 1.0 / (high[0] - low[0])
+    mid = (low + high) / 2
+    return tuple((p - mid) * scale for p in polygons)
+
+
+def word(text: str, n: int, center: tuple[float, float], width: float) -> np.ndarray:
+    """n points along the outlines of ``text``, ``width`` wide, centred at ``center``."""
+    polylines = [p * width for p in word_outline(text)]
+    return _sample_polylines(polylines, n) + np.asarray(center)
+
+
+def line(n: int, center: tuple[float, float], length: float, angle: float = 0.0) -> np.ndarray:
+    """n evenly spaced points on a segment of ``length`` through ``center`` at ``angle``."""
+    s = np.linspace(-0.5, 0.5, n) * length if n > 1 else np.zeros(1)
+    direction = np.array([math.cos(angle), math.sin(angle)])
+    return np.asarray(center) + s[:, None] * direction
+
+
+def box(n: int, center: tuple[float, float], width: float, height: float) -> np.ndarray:
+    """n points evenly spaced around the outline of a ``width`` x ``height`` rectangle."""
+    w, h = width / 2, height / 2
+    corners = np.array([[-w, -h], [w, -h], [w, h], [-w, h]])
+    return _sample_polylines([corners], n) + np.asarray(center)
+
+
+def circle(n: int, center: tuple[float, float], radius: float) -> np.ndarray:
+    """n points at polar angles 2 pi i / n, i = 1..n (as Fig. 3.2's initial circle)."""
+    phi = 2 * math.pi * np.arange(1, n + 1) / n
+    return np.asarray(center) + radius * np.stack([np.cos(phi), np.sin(phi)], axis=1)
+
+
+def grid(n: int, center: tuple[float, float], width: float, height: float) -> np.ndarray:
+    """n points filling a ``width`` x ``height`` rectangle row by row, as square as fits."""
+    cols = max(1, math.ceil(math.sqrt(n * width / height)))
+    rows = math.ceil(n / cols)
+    i = np.arange(n)
+    u = (i % cols + 0.5) / cols - 0.5 if cols > 1 else np.zeros(n)
+    v = (i // cols + 0.5) / rows - 0.5 if rows > 1 else np.zeros(n)
+    return np.asarray(center) + np.stack([u * width, v * height], axis=1)
+
+
+def formation_points(spec: Formation, n: int) -> np.ndarray:
+    """The (n, 2) points of a validated :class:`Formation`."""
+    match spec.shape:
+        case "word":
+            return word(spec.text, n, spec.center, spec.width)
+        case "line":
+            return line(n, spec.center, spec.width, spec.angle)
+        case "box":
+            return box(n, spec.center, spec.width, spec.height)
+        case "circle":
+            return circle(n, spec.center, spec.radius)
+        case "grid":
+            return grid(n, spec.center, spec.width, spec.height)
+        case "point":
+            return np.tile(np.asarray(spec.center, dtype=float), (n, 1))
+        case "points":
+            return np.asarray(spec.points, dtype=float).reshape(n, 2)
+    raise AssertionError(spec.shape)
+
+
+def formation_headings(
+    spec: Formation, points: np.ndarray, rng: np.random.Generator
+) -> np.ndarray:
+    """Initial headings (n,) [rad] for a start formation."""
+    n = len(points)
+    match spec.headings:
+        case "constant":
+            return np.full(n, float(spec.heading))
+        case "random":
+            return rng.uniform(0.0, 2 * math.pi, n)
+        case "polar":
+            d = points - np.asarray(spec.center)
+            return np.mod(np.arctan2(d[:, 1], d[:, 0]), 2 * math.pi)
+    raise AssertionError(spec.headings)

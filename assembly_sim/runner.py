@@ -1,0 +1,217 @@
+"""The run loop: observe, let the policy pick ONE command, let the plant execute it.
+
+``run(scenario)`` is the library's entry point and what ``assembly-sim run`` calls. It makes
+the only random generator of the run from the scenario's seed and passes it down.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import __version__
+from .control import lyapunov, mean_distance, mean_squared
+from .formations import formation_headings, formation_points
+from .kinematic import KinematicEnsemble, OdometryNoise
+from .plant import Plant
+from .policy import EnsemblePolicy, Observation
+from .scenario import Robots, Scenario
+
+__all__ = ["Goals", "Result", "Setup", "epsilons", "run", "run_commands", "sample_steps"]
+
+Progress = Callable[[int], None]
+
+
+def epsilons(robots: Robots) -> np.ndarray:
+    """The robots' true wheel scales: the explicit list, else ``linspace(1-d, 1+d, n)``."""
+    if robots.epsilon is not None:
+        return np.array(robots.epsilon, dtype=float)
+    return np.linspace(1.0 - robots.delta, 1.0 + robots.delta, robots.count)
+
+
+class Goals:
+    """Goals per control step: fixed ``(n, 2)``, or a trajectory ``(T, n, 2)``.
+
+    Step k uses ``trajectory[min(k, T - 1)]``: a trajectory holds its last goal.
+    """
+
+    def __init__(self, points: np.ndarray) -> None:
+        points = np.asarray(points, dtype=float)
+        if points.ndim == 2:
+            points = points[None]
+        if points.ndim != 3 or points.shape[-1] != 2:
+            raise ValueError("goals must have shape (n, 2) or (T, n, 2)")
+        self.trajectory = points
+
+    @property
+    def moving(self) -> bool:
+        return len(self.trajectory) > 1
+
+    def at(self, step: int) -> np.ndarray:
+        return self.trajectory[min(step, len(self.trajectory) - 1)]
+
+
+@dataclass
+class Setup:
+    """What an engine builds from a scenario: a plant, its goals and the policy."""
+
+    plant: Plant
+    policy: EnsemblePolicy
+    goals: Goals
+    eps: np.ndarray
+    #: extra summary entries, computed after the run (e.g. part poses, assembly metric)
+    report: Callable[[], dict[str, Any]] = field(default=lambda: {})
+    #: extra arrays to record with each pose sample (e.g. part poses for rendering)
+    snapshot: Callable[[], dict[str, np.ndarray]] | None = None
+
+
+@dataclass
+class Result:
+    """A finished run: ``summary`` (JSON-ready) and ``history`` (arrays for history.npz)."""
+
+    summary: dict[str, Any]
+    history: dict[str, np.ndarray]
+
+
+def sample_steps(steps: int, samples: int) -> np.ndarray:
+    """At most ``samples`` control steps in 0..steps, first and last always included."""
+    return np.unique(np.linspace(0, steps, min(samples, steps + 1)).round().astype(int))
+
+
+def build_discrete(scenario: Scenario, rng: np.random.Generator) -> Setup:
+    """The kinematic ensemble of a ``discrete`` scenario."""
+    n = scenario.robots.count
+    start = formation_points(scenario.start, n)
+    theta = formation_headings(scenario.start, start, rng)
+    goal = formation_points(scenario.goal, n)
+    eps = epsilons(scenario.robots)
+    noise = OdometryNoise(**vars(scenario.noise))
+    plant = KinematicEnsemble(start[:, 0], start[:, 1], theta, eps, noise, rng)
+    c = scenario.control
+    policy = EnsemblePolicy(
+        eps,
+        turn=c.turn,
+        saturation=c.saturation,
+        inverse_epsilon=c.inverse_epsilon,
+        unidirectional=c.unidirectional,
+        dispersion=c.dispersion,
+    )
+    return Setup(plant=plant, policy=policy, goals=Goals(goal), eps=eps)
+
+
+BUILDERS: dict[str, Callable[[Scenario, np.random.Generator], Setup]] = {
+    "discrete": build_discrete,
+}
+
+
+def run_commands(
+    setup: Setup,
+    steps: int,
+    *,
+    error_samples: int = 2000,
+    poses_every: int = 0,
+    progress: Progress | None = None,
+) -> dict[str, np.ndarray]:
+    """Drive ``setup.plant`` for ``steps`` control steps (a turn and a translation each).
+
+    Returns the history: ``error_step``, ``mean_distance``, ``mean_squared_distance``,
+    ``lyapunov`` at the sampled steps; ``pose_step``, ``x``, ``y``, ``theta``,
+    ``goal_x``, ``goal_y`` (pose samples x robots) at every ``poses_every`` steps (plus
+    the first and last), and the translations ``u`` of every step.
+    """
+    plant, policy, goals = setup.plant, setup.policy, setup.goals
+    error_at = set(sample_steps(steps, error_samples).tolist())
+    errors: dict[str, list] = {"step": [], "md": [], "msd": [], "v": []}
+    poses: dict[str, list] = {"pose_step": [], "x": [], "y": [], "theta": []}
+    poses.update(goal_x=[], goal_y=[])
+    extras: dict[str, list] = {}
+    translations = np.empty(steps)
+
+    def record(k: int, goal: np.ndarray) -> None:
+        x, y, theta = plant.poses()
+        if k in error_at:
+            dx, dy = x - goal[:, 0], y - goal[:, 1]
+            errors["step"].append(k)
+            errors["md"].append(float(mean_distance(dx, dy)))
+            errors["msd"].append(float(mean_squared(dx, dy)))
+            errors["v"].append(float(lyapunov(dx, dy, setup.eps)))
+        if k == 0 or k == steps or (poses_every and k % poses_every == 0):
+            for key, value in (("x", x), ("y", y), ("theta", theta)):
+                poses[key].append(np.array(value))
+            poses["goal_x"].append(goal[:, 0].copy())
+            poses["goal_y"].append(goal[:, 1].copy())
+            poses["pose_step"].append(k)
+            if setup.snapshot is not None:
+                for key, value in setup.snapshot().items():
+                    extras.setdefault(key, []).append(np.array(value))
+
+    policy.reset()
+    record(0, goals.at(0))
+    for k in range(1, steps + 1):
+        goal = goals.at(k)
+        for _stage in range(2):
+            x, y, theta = plant.poses()
+            obs = Observation(x, y, theta, goal[:, 0], goal[:, 1])
+            command = policy.act(obs)
+            plant.execute(command)
+        translations[k - 1] = command.distance
+        record(k, goal)
+        if progress is not None:
+            progress(k)
+    history = {
+        "error_step": np.array(errors["step"]),
+        "mean_distance": np.array(errors["md"]),
+        "mean_squared_distance": np.array(errors["msd"]),
+        "lyapunov": np.array(errors["v"]),
+        "u": translations,
+    }
+    history.update({key: np.array(value) for key, value in poses.items()})
+    history.update({key: np.array(value) for key, value in extras.items()})
+    return history
+
+
+def _rows(*columns: np.ndarray) -> list[list[float]]:
+    return np.stack(columns, axis=-1).tolist()
+
+
+def run(scenario: Scenario, *, progress: Progress | None = None) -> Result:
+    """Run ``scenario`` to the end; deterministic for a given scenario and seed."""
+    began = time.perf_counter()
+    rng = np.random.default_rng(scenario.seed)
+    setup = BUILDERS[scenario.engine](scenario, rng)
+    history = run_commands(
+        setup,
+        scenario.steps,
+        error_samples=scenario.record.error_samples,
+        poses_every=scenario.record.poses_every,
+        progress=progress,
+    )
+    x, y, theta = setup.plant.poses()
+    goal = setup.goals.at(scenario.steps)
+    summary: dict[str, Any] = {
+        "scenario": scenario.name,
+        "engine": scenario.engine,
+        "seed": scenario.seed,
+        "robots": int(np.shape(x)[-1]),
+        "steps": scenario.steps,
+        "initial_error": float(history["mean_distance"][0]),
+        "final_error": float(history["mean_distance"][-1]),
+        "error": {
+            "step": history["error_step"].tolist(),
+            "mean_distance": history["mean_distance"].tolist(),
+            "mean_squared_distance": history["mean_squared_distance"].tolist(),
+            "lyapunov": history["lyapunov"].tolist(),
+        },
+        "epsilon": setup.eps.tolist(),
+        "robots_final": _rows(x, y, theta),
+        "goals_final": goal.tolist(),
+        "parts_final": [],
+    }
+    summary.update(setup.report())
+    summary["wall_seconds"] = round(time.perf_counter() - began, 3)
+    summary["version"] = __version__
+    return Result(summary=summary, history=history)

@@ -1,0 +1,225 @@
+"""Validate nested TOML tables into frozen dataclasses, in one place.
+
+A section is a frozen dataclass; its fields' type hints say what a key accepts, and
+``field(metadata=...)`` adds limits: ``min`` / ``max`` (inclusive), ``gt`` / ``lt``
+(exclusive), ``choices``. Every failure raises :class:`ScenarioError` with one line that
+names the source, the dotted key, what was given and what is allowed; unknown keys get a
+did-you-mean.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import types
+import typing
+from typing import Any, Literal, get_args, get_origin, get_type_hints
+
+__all__ = ["ScenarioError", "bound", "dotted_keys", "parse", "value_type_of"]
+
+
+class ScenarioError(ValueError):
+    """Bad user input: a one-line message meant to be printed as is (exit code 2)."""
+
+
+def bound(default: Any = dataclasses.MISSING, **limits: Any) -> Any:
+    """A dataclass field with validation limits, e.g. ``bound(0.5, min=0, lt=1)``."""
+    if isinstance(default, (list, dict)):
+        raise TypeError("use a tuple for sequence defaults")
+    return dataclasses.field(default=default, metadata=limits)
+
+
+def _describe(hint: Any) -> str:
+    origin = get_origin(hint)
+    if hint is bool:
+        return "true or false"
+    if hint is int:
+        return "an integer"
+    if hint is float:
+        return "a number"
+    if hint is str:
+        return "a string"
+    if origin is Literal:
+        return "one of " + ", ".join(repr(a) for a in get_args(hint))
+    if origin in (types.UnionType, typing.Union):
+        return " or ".join(_describe(a) for a in get_args(hint) if a is not type(None))
+    if origin is tuple:
+        args = get_args(hint)
+        if len(args) == 2 and args[1] is Ellipsis:
+            return f"a list of {_plural(args[0])}"
+        return f"a list of {len(args)} {_plural(args[0])}"
+    if dataclasses.is_dataclass(hint):
+        return "a table"
+    return str(hint)
+
+
+def _plural(hint: Any) -> str:
+    words = {float: "numbers", int: "integers", str: "strings", bool: "booleans"}
+    if hint in words:
+        return words[hint]
+    if get_origin(hint) is tuple:
+        return "lists"
+    return "tables" if dataclasses.is_dataclass(hint) else _describe(hint)
+
+
+class _Fail(Exception):
+    pass
+
+
+def _coerce(value: Any, hint: Any, where: str, source: str) -> Any:
+    origin = get_origin(hint)
+    if origin in (types.UnionType, typing.Union):
+        for arg in get_args(hint):
+            if arg is type(None):
+                continue
+            try:
+                return _coerce(value, arg, where, source)
+            except _Fail:
+                continue
+        raise _Fail
+    if hint is bool:
+        if isinstance(value, bool):
+            return value
+        raise _Fail
+    if hint is int:
+        if isinstance(value, int) and not isinstance(value, bool):
+            return value
+        raise _Fail
+    if hint is float:
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            if not math.isfinite(value) and not math.isinf(value):
+                raise _Fail
+            return float(value)
+        raise _Fail
+    if hint is str:
+        if isinstance(value, str):
+            return value
+        raise _Fail
+    if origin is Literal:
+        if value in get_args(hint) and type(value) is type(get_args(hint)[0]):
+            return value
+        raise _Fail
+    if origin is tuple:
+        if not isinstance(value, (list, tuple)):
+            raise _Fail
+        args = get_args(hint)
+        if len(args) == 2 and args[1] is Ellipsis:
+            item_hints = [args[0]] * len(value)
+        elif len(args) == len(value):
+            item_hints = list(args)
+        else:
+            raise _Fail
+        return tuple(
+            _coerce(v, h, f"{where}[{i}]", source)
+            for i, (v, h) in enumerate(zip(value, item_hints, strict=True))
+        )
+    if dataclasses.is_dataclass(hint):
+        if not isinstance(value, dict):
+            raise _Fail
+        return parse(hint, value, source, where)
+    raise TypeError(f"unsupported type hint {hint!r}")
+
+
+def _check_limits(value: Any, meta: typing.Mapping[str, Any], key: str, source: str) -> None:
+    items = value if isinstance(value, tuple) else (value,)
+    for item in items:
+        if isinstance(item, tuple):
+            _check_limits(item, meta, key, source)
+            continue
+        problems = {
+            "min": lambda v, m: v >= m,
+            "max": lambda v, m: v <= m,
+            "gt": lambda v, m: v > m,
+            "lt": lambda v, m: v < m,
+        }
+        for name, ok in problems.items():
+            if name in meta and isinstance(item, (int, float)) and not ok(item, meta[name]):
+                raise ScenarioError(
+                    f"{source}: {key} = {item!r} is out of range; allowed: {_range(meta)}"
+                )
+    if "choices" in meta and value not in meta["choices"]:
+        allowed = ", ".join(repr(c) for c in meta["choices"])
+        raise ScenarioError(f"{source}: {key} = {value!r} is not allowed; allowed: {allowed}")
+
+
+def _range(meta: typing.Mapping[str, Any]) -> str:
+    parts = []
+    for name, sym in (("min", ">="), ("gt", ">"), ("max", "<="), ("lt", "<")):
+        if name in meta:
+            parts.append(f"{sym} {meta[name]}")
+    return " and ".join(parts)
+
+
+def parse(cls: type, table: dict[str, Any], source: str, prefix: str = "") -> Any:
+    """Build dataclass ``cls`` from a TOML table, raising :class:`ScenarioError`."""
+    hints = get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    for key in table:
+        if key not in fields:
+            full = f"{prefix}.{key}" if prefix else key
+            close = difflib.get_close_matches(key, fields, n=1)
+            suggestion = (prefix + "." if prefix else "") + close[0] if close else ""
+            hint = f"; did you mean {suggestion!r}?" if close else ""
+            allowed = ", ".join(sorted(fields))
+            raise ScenarioError(f"{source}: unknown key {full!r}{hint} (allowed here: {allowed})")
+    values = {}
+    for name, f in fields.items():
+        key = f"{prefix}.{name}" if prefix else name
+        if name not in table:
+            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+                raise ScenarioError(f"{source}: missing key {key!r} ({_describe(hints[name])})")
+            continue
+        try:
+            value = _coerce(table[name], hints[name], key, source)
+        except _Fail:
+            raise ScenarioError(
+                f"{source}: {key} = {_show(table[name])} has the wrong type; "
+                f"expected {_describe(hints[name])}"
+            ) from None
+        _check_limits(value, f.metadata, key, source)
+        values[name] = value
+    try:
+        return cls(**values)
+    except ScenarioError as err:
+        raise ScenarioError(f"{source}: {err}") from None
+
+
+def _show(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _section_hint(hint: Any) -> type | None:
+    """The dataclass inside ``hint`` (``X`` or ``X | None``), if any."""
+    if dataclasses.is_dataclass(hint):
+        return hint
+    if get_origin(hint) in (types.UnionType, typing.Union):
+        for arg in get_args(hint):
+            if dataclasses.is_dataclass(arg):
+                return arg
+    return None
+
+
+def dotted_keys(cls: type, prefix: str = "") -> list[str]:
+    """Every leaf key of ``cls`` as a dotted name, e.g. ``robots.count``."""
+    keys = []
+    for name, hint in get_type_hints(cls).items():
+        full = f"{prefix}.{name}" if prefix else name
+        section = _section_hint(hint)
+        keys.extend(dotted_keys(section, full) if section else [full])
+    return keys
+
+
+def value_type_of(cls: type, dotted: str) -> Any:
+    """The type hint of a dotted key, or raise ``KeyError``."""
+    hint: Any = cls
+    for part in dotted.split("."):
+        section = _section_hint(hint)
+        if section is None:
+            raise KeyError(dotted)
+        hints = get_type_hints(section)
+        if part not in hints:
+            raise KeyError(dotted)
+        hint = hints[part]
+    return hint

@@ -1,0 +1,74 @@
+"""Writing and reading run directories: ``summary.json`` and ``history.npz``.
+
+Files are written under a temporary name in the same directory and renamed into place,
+so an interrupted run never leaves a half-written file under the final name.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .runner import Result
+from .schema import ScenarioError
+
+__all__ = ["atomic_path", "read_history", "read_summary", "write_result"]
+
+
+@contextmanager
+def atomic_path(target: Path, suffix: str = ""):
+    """Yield a temporary path next to ``target``; rename it onto ``target`` on success."""
+    target = Path(target)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix + ".part",
+                               dir=target.parent)
+    os.close(fd)
+    tmp_path = Path(tmp)
+    try:
+        yield tmp_path
+        os.replace(tmp_path, target)
+    finally:
+        tmp_path.unlink(missing_ok=True)
+
+
+def write_result(result: Result, out_dir: str | Path) -> Path:
+    """Write ``summary.json`` and ``history.npz`` into ``out_dir`` (created if needed)."""
+    out = Path(out_dir)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except (FileExistsError, NotADirectoryError):
+        raise ScenarioError(f"--out {out}: exists and is not a directory") from None
+    with atomic_path(out / "history.npz", ".npz") as tmp:
+        with open(tmp, "wb") as fh:
+            np.savez_compressed(fh, **result.history)
+    with atomic_path(out / "summary.json") as tmp:
+        tmp.write_text(json.dumps(result.summary, indent=1) + "\n", encoding="utf-8")
+    return out
+
+
+def read_summary(run_dir: str | Path) -> dict[str, Any]:
+    """The summary of a saved run, or a one-line :class:`ScenarioError`."""
+    path = Path(run_dir) / "summary.json"
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such file; is {run_dir} a run directory?") from None
+    except json.JSONDecodeError as err:
+        raise ScenarioError(f"{path}: not valid JSON (line {err.lineno}): {err.msg}") from None
+
+
+def read_history(run_dir: str | Path) -> dict[str, np.ndarray]:
+    """The history arrays of a saved run."""
+    path = Path(run_dir) / "history.npz"
+    try:
+        with np.load(path) as data:
+            return {key: data[key] for key in data.files}
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such file; is {run_dir} a run directory?") from None
+    except (ValueError, OSError) as err:
+        raise ScenarioError(f"{path}: not a readable .npz file ({err})") from None

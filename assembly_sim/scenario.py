@@ -13,9 +13,10 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal, get_origin
 
-from .schema import ScenarioError, bound, dotted_keys, parse, value_type_of
+from .schema import ScenarioError, bound, describe, dotted_keys, parse, value_type_of
 
 __all__ = [
+    "Continuous",
     "Control",
     "Formation",
     "Noise",
@@ -67,6 +68,8 @@ class Control:
     inverse_epsilon: bool = True
     unidirectional: bool = False
     dispersion: bool = False
+    #: k > 0: least-squares open-loop control over k steps (eq. 2.17) instead of feedback
+    horizon: int = bound(0, min=0)
 
 
 Shape = Literal["word", "line", "box", "circle", "grid", "point", "points"]
@@ -112,12 +115,29 @@ class Record:
 
 
 @dataclass(frozen=True)
+class Continuous:
+    """The ``continuous`` engine (eq. 2.9 / 2.10): solve_ivp's RK45 from t = 0 to ``t_end``.
+
+    ``u2`` is the turning rate: ``constant`` (u2 = 1, eq. 2.10) or ``cos_sqrt``
+    (u2 = cos(sqrt(t)), sec. 3.1). Errors are kept at t = 0 and at ``samples`` times
+    spaced logarithmically from min(1, t_end) to ``t_end`` (Appendix A.1.1's
+    ``logspace(0, 5, 1000)``).
+    """
+
+    t_end: float = bound(1e5, gt=0.0)
+    rtol: float = bound(1e-7, gt=0.0, lt=1.0)
+    atol: float = bound(1e-7, gt=0.0)
+    u2: Literal["constant", "cos_sqrt"] = "cos_sqrt"
+    samples: int = bound(1000, min=2)
+
+
+@dataclass(frozen=True)
 class Scenario:
     """One experiment: which plant, which ensemble, which task, which policy."""
 
     name: str
     description: str = ""
-    engine: Literal["discrete"] = "discrete"
+    engine: Literal["discrete", "continuous"] = "discrete"
     seed: int = bound(0, min=0)
     steps: int = bound(1000, min=1)
     robots: Robots = field(default_factory=Robots)
@@ -128,6 +148,7 @@ class Scenario:
         default_factory=lambda: Formation(text="ILLINOIS", center=(200.0, 180.0))
     )
     record: Record = field(default_factory=Record)
+    continuous: Continuous = field(default_factory=Continuous)
 
     def __post_init__(self) -> None:
         for key in ("start", "goal"):
@@ -139,17 +160,14 @@ class Scenario:
                 )
 
 
-def _parse_value(text: str, hint: Any) -> Any:
+def _parse_value(key: str, text: str, hint: Any) -> Any:
     """A ``--set`` value, typed by its key: TOML syntax, or a bare word for strings."""
     try:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         if hint is str or get_origin(hint) is Literal:
             return text
-        raise ScenarioError(
-            f"--set: cannot read {text!r} as a value (numbers, true/false, [lists], "
-            f"\"strings\")"
-        ) from None
+        raise ScenarioError(f"--set {key}={text}: expected {describe(hint)}") from None
 
 
 def apply_override(table: dict[str, Any], assignment: str) -> None:
@@ -166,7 +184,7 @@ def apply_override(table: dict[str, Any], assignment: str) -> None:
         close = difflib.get_close_matches(key, dotted_keys(Scenario), n=1)
         hint_text = f"; did you mean {close[0]!r}?" if close else ""
         raise ScenarioError(f"--set: unknown key {key!r}{hint_text}") from None
-    value = _parse_value(text.strip(), hint)
+    value = _parse_value(key, text.strip(), hint)
     *parents, leaf = key.split(".")
     node = table
     for part in parents:

@@ -16,7 +16,7 @@ import types
 import typing
 from typing import Any, Literal, get_args, get_origin, get_type_hints
 
-__all__ = ["ScenarioError", "bound", "dotted_keys", "parse", "value_type_of"]
+__all__ = ["ScenarioError", "bound", "describe", "dotted_keys", "parse", "value_type_of"]
 
 
 class ScenarioError(ValueError):
@@ -30,7 +30,8 @@ def bound(default: Any = dataclasses.MISSING, **limits: Any) -> Any:
     return dataclasses.field(default=default, metadata=limits)
 
 
-def _describe(hint: Any) -> str:
+def describe(hint: Any) -> str:
+    """What a key of type ``hint`` accepts, in words (``an integer``)."""
     origin = get_origin(hint)
     if hint is bool:
         return "true or false"
@@ -43,7 +44,7 @@ def _describe(hint: Any) -> str:
     if origin is Literal:
         return "one of " + ", ".join(repr(a) for a in get_args(hint))
     if origin in (types.UnionType, typing.Union):
-        return " or ".join(_describe(a) for a in get_args(hint) if a is not type(None))
+        return " or ".join(describe(a) for a in get_args(hint) if a is not type(None))
     if origin is tuple:
         args = get_args(hint)
         if len(args) == 2 and args[1] is Ellipsis:
@@ -60,7 +61,7 @@ def _plural(hint: Any) -> str:
         return words[hint]
     if get_origin(hint) is tuple:
         return "lists"
-    return "tables" if dataclasses.is_dataclass(hint) else _describe(hint)
+    return "tables" if dataclasses.is_dataclass(hint) else describe(hint)
 
 
 class _Fail(Exception):
@@ -168,14 +169,14 @@ def parse(cls: type, table: dict[str, Any], source: str, prefix: str = "") -> An
         key = f"{prefix}.{name}" if prefix else name
         if name not in table:
             if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
-                raise ScenarioError(f"{source}: missing key {key!r} ({_describe(hints[name])})")
+                raise ScenarioError(f"{source}: missing key {key!r} ({describe(hints[name])})")
             continue
         try:
             value = _coerce(table[name], hints[name], key, source)
         except _Fail:
             raise ScenarioError(
                 f"{source}: {key} = {_show(table[name])} has the wrong type; "
-                f"expected {_describe(hints[name])}"
+                f"expected {describe(hints[name])}"
             ) from None
         _check_limits(value, f.metadata, key, source)
         values[name] = value

@@ -1,0 +1,60 @@
+"""The pure control laws and the policy that alternates the two stages."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import given
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from assembly_sim.commands import Translate, Turn
+from assembly_sim.control import drive_distance, ensemble_feedback, lyapunov
+from assembly_sim.kinematic import KinematicEnsemble
+from assembly_sim.policy import EnsemblePolicy, Observation
+
+finite = st.floats(-100, 100)
+
+
+def test_policy_alternates_turn_then_translate():
+    policy = EnsemblePolicy(np.ones(2), turn=0.3, saturation=20)
+    obs = Observation(np.array([1.0, 3.0]), np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2))
+    assert policy.act(obs) == Turn(0.3)
+    assert policy.act(obs) == Translate(-2.0)
+    assert isinstance(policy.act(obs), Turn)
+
+
+def test_inverse_epsilon_weights_the_feedback():
+    eps = np.array([0.5, 2.0])
+    obs = Observation(np.array([1.0, 1.0]), np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2))
+    assert EnsemblePolicy(eps, inverse_epsilon=True).translation(obs) == -(2.0 + 0.5) / 2
+    assert EnsemblePolicy(eps, inverse_epsilon=False).translation(obs) == -1.0
+
+
+def test_saturation_and_unidirectional():
+    assert drive_distance(-50.0, 20.0) == 20.0
+    assert drive_distance(50.0, 20.0, unidirectional=True) == 0.0
+    assert drive_distance(-5.0, 20.0, unidirectional=True) == 5.0
+
+
+@given(
+    arrays(float, 5, elements=finite), arrays(float, 5, elements=finite),
+    arrays(float, 5, elements=st.floats(-math.pi, math.pi)),
+)
+def test_one_translation_never_increases_v(x, y, theta):
+    """With u = -F of eq. 2.14 (no saturation), V of eq. 2.11 cannot grow.
+
+    V(u) = V0 + u F + u^2 mean(eps) / 2, so u = -F lowers V by F^2 (1 - mean(eps) / 2).
+    """
+    eps = np.linspace(0.5, 1.5, 5)
+    policy = EnsemblePolicy(eps, inverse_epsilon=False)
+    before = lyapunov(x, y, eps)
+    plant = KinematicEnsemble(x, y, theta, eps)
+    plant.execute(Translate(policy.translation(Observation(x, y, theta, 0 * x, 0 * y))))
+    assert lyapunov(plant.x, plant.y, eps) <= before + 1e-9 * (1 + before)
+
+
+def test_feedback_reduces_over_batch_axis_separately():
+    dx = np.array([[1.0, 1.0], [2.0, 4.0]])
+    np.testing.assert_allclose(ensemble_feedback(dx, 0 * dx, 0 * dx), [1.0, 3.0])

@@ -1,0 +1,79 @@
+"""The kinematic ensemble executes commands as eq. 2.15 and the noise model of eq. 3.2."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from assembly_sim.commands import Translate, Turn
+from assembly_sim.kinematic import KinematicEnsemble, OdometryNoise
+
+
+def ensemble(n=4, noise=None, seed=0, batch=()):
+    eps = np.linspace(0.5, 1.5, n)
+    shape = (*batch, n)
+    rng = np.random.default_rng(seed)
+    return KinematicEnsemble(np.zeros(shape), np.zeros(shape), np.zeros(shape), eps, noise, rng)
+
+
+def test_turn_and_translate_scale_by_eps():
+    e = ensemble()
+    e.execute(Turn(math.pi / 2))
+    np.testing.assert_allclose(e.theta, e.eps * math.pi / 2)
+    e.execute(Translate(2.0))
+    np.testing.assert_allclose(e.x, 2.0 * e.eps * np.cos(e.eps * math.pi / 2))
+    np.testing.assert_allclose(e.y, 2.0 * e.eps * np.sin(e.eps * math.pi / 2))
+
+
+def test_batch_axis_matches_separate_ensembles():
+    noise = OdometryNoise(0.01, 0.01, 0.01, 0.01)
+    batch = ensemble(noise=noise, batch=(3,))
+    batch.execute(Turn(1.0))
+    batch.execute(Translate(np.array([1.0, -2.0, 0.5])))
+    assert batch.x.shape == (3, 4)
+    clean = ensemble(batch=(3,))
+    clean.execute(Turn(1.0))
+    clean.execute(Translate(np.array([1.0, -2.0, 0.5])))
+    single = ensemble()
+    single.execute(Turn(1.0))
+    single.execute(Translate(-2.0))
+    np.testing.assert_array_equal(clean.x[1], single.x)
+    assert not np.allclose(batch.x, clean.x)
+
+
+def test_translation_noise_has_the_models_variance():
+    n, u, a3 = 200_000, 3.0, 0.04
+    e = KinematicEnsemble(np.zeros(n), np.zeros(n), np.zeros(n), np.ones(n),
+                          OdometryNoise(alpha3=a3), np.random.default_rng(1))
+    e.execute(Translate(u))
+    assert e.x.mean() == pytest.approx(u, rel=1e-2)
+    assert e.x.var() == pytest.approx(a3 * u * u, rel=2e-2)
+    np.testing.assert_array_equal(e.theta, 0.0)
+
+
+def test_rotation_noise_and_its_leak_into_translation():
+    n, phi = 200_000, math.pi / 2
+    e = KinematicEnsemble(np.zeros(n), np.zeros(n), np.zeros(n), np.ones(n),
+                          OdometryNoise(alpha1=0.1, alpha4=0.01), np.random.default_rng(2))
+    e.execute(Turn(phi))
+    assert e.theta.var() == pytest.approx(0.1 * phi**2, rel=2e-2)
+    distance = np.hypot(e.x, e.y)
+    assert (distance**2).mean() == pytest.approx(0.01 * phi**2, rel=2e-2)
+
+
+def test_same_seed_same_noise_bit_for_bit():
+    noise = OdometryNoise(0.1, 0.1, 0.1, 0.1)
+    a, b = ensemble(noise=noise, seed=5), ensemble(noise=noise, seed=5)
+    for e in (a, b):
+        for _ in range(10):
+            e.execute(Turn(1.0))
+            e.execute(Translate(0.7))
+    np.testing.assert_array_equal(a.x, b.x)
+    assert not np.array_equal(a.x, ensemble(noise=noise, seed=6).x + 1)
+
+
+def test_noisy_ensemble_requires_an_rng():
+    with pytest.raises(ValueError, match="rng"):
+        KinematicEnsemble(np.zeros(2), np.zeros(2), np.zeros(2), np.ones(2), OdometryNoise(0.1))

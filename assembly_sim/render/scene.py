@@ -1,0 +1,281 @@
+"""One matplotlib Agg figure per render: artists made once, moved per frame, blitted.
+
+``Scene(view)`` draws everything that never changes (box, obstacles, axes, the whole error
+curve in grey) once into a cached background. Every frame restores that background,
+moves the animated artists in place (``set_offsets`` / ``set_verts`` / ``set_segments``
+on collections, not new artists) and draws only them; ``frame(i)`` then hands out the
+canvas' RGBA buffer. ``animated=False`` turns blitting off: the same artists are drawn by
+a full ``savefig``, which is what the benchmark's naive path does.
+
+Physics runs (Fig. 5.1): the box, parts as filled diamonds, robots as red discs with a
+heading tick, goals as yellow circles, a time / phase label. Kinematic runs (Fig. 3.5):
+robots as unicycle triangles (or points), goals as small rings, obstacles, optional trails
+of selected robots, and a panel with the mean-distance error so far (semilogy).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Literal
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import EllipseCollection, LineCollection, PolyCollection
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle, Rectangle
+
+from .frames import RunView
+from .label import GlyphLabel
+
+__all__ = ["Glyph", "Scene"]
+
+Glyph = Literal["auto", "unicycle", "point"]
+
+ROBOT_RED = "#e31a1c"
+GOAL_YELLOW = "#ffd92f"
+PART_FILL = "#4f7cac"
+
+
+def _rotate(verts: np.ndarray, pose: np.ndarray) -> np.ndarray:
+    """Body-frame ``verts`` (m, 2) placed at poses (k, 3) ``[x, y, angle]`` -> (k, m, 2)."""
+    c, s = np.cos(pose[:, 2])[:, None], np.sin(pose[:, 2])[:, None]
+    vx, vy = verts[:, 0][None], verts[:, 1][None]
+    return np.stack([pose[:, :1] + c * vx - s * vy, pose[:, 1:2] + s * vx + c * vy], axis=-1)
+
+
+def _stack(size: tuple[int, int], bounds: Sequence[float], panel: bool):
+    """Figure rects (fractions) of the main axes and, below it, the error panel.
+
+    The main axes keep the data's aspect at full width when they fit; the panel takes
+    what is left under them, between 18 % and 30 % of the height.
+    """
+    w, h = size
+    top, left, width = 40.0, 0.03 * w, 0.94 * w
+    if not panel:
+        return [0.03, 0.03, 0.94, (h - top - 0.03 * h) / h], None
+    aspect = (bounds[3] - bounds[1]) / max(bounds[2] - bounds[0], 1e-9)
+    foot, gap = 48.0, 18.0  # room for the panel's x label, space between the two
+    main_h = min(width * aspect, h - top - foot - gap - 0.18 * h)
+    panel_h = min(h - top - foot - gap - main_h, 0.30 * h)
+    spare = h - top - foot - gap - main_h - panel_h
+    main_y = h - top - spare / 2 - main_h
+    panel_y = main_y - gap - panel_h
+    px = 70.0
+    return ([left / w, main_y / h, width / w, main_h / h],
+            [px / w, panel_y / h, (w - px - 0.03 * w) / w, panel_h / h])
+
+
+def _log_ticks(ax, values: np.ndarray) -> None:
+    """Readable log-axis labels, also when the curve spans less than a decade."""
+    from matplotlib.ticker import FixedLocator, FormatStrFormatter, NullFormatter
+
+    finite = values[np.isfinite(values)]
+    ax.yaxis.set_minor_formatter(NullFormatter())
+    if len(finite) and finite.max() / finite.min() < 10.0:
+        ticks = np.geomspace(finite.min(), finite.max(), 3)
+        ax.yaxis.set_major_locator(FixedLocator(ticks))
+        ax.yaxis.set_major_formatter(FormatStrFormatter("%.3g"))
+
+
+class Scene:
+    """The figure of one run, ready to draw any of its pose samples.
+
+    Parameters
+    ----------
+    view : the run (see :class:`~assembly_sim.render.frames.RunView`).
+    size : (width, height) of a frame [pixels].
+    trails : robot indices whose path so far is drawn (kinematic runs).
+    glyph : robots as ``"unicycle"`` triangles or ``"point"`` dots (kinematic runs);
+        ``"auto"`` uses triangles up to 300 robots.
+    animated : blit on a cached background (True) or leave every artist to a full draw.
+    """
+
+    def __init__(
+        self,
+        view: RunView,
+        size: tuple[int, int] = (640, 640),
+        *,
+        trails: Sequence[int] = (),
+        glyph: Glyph = "auto",
+        animated: bool = True,
+    ) -> None:
+        self.view, self.size, self.animated = view, size, animated
+        dpi = 100
+        self.fig = Figure(figsize=(size[0] / dpi, size[1] / dpi), dpi=dpi, facecolor="white")
+        self.canvas = FigureCanvasAgg(self.fig)
+        self.trails = [int(i) for i in trails]
+        n = view.x.shape[1]
+        bad = [i for i in self.trails if not -n <= i < n]
+        if bad:
+            from ..schema import ScenarioError
+
+            raise ScenarioError(f"--trails {bad[0]}: the run has robots 0..{n - 1}")
+        self._moving: list = []
+        if view.physics:
+            self._build_physics()
+        else:
+            self._build_kinematic("unicycle" if glyph == "auto" and n <= 300 else glyph)
+        for artist in self._moving:
+            artist.set_animated(animated)
+        if self.canvas.get_width_height() != tuple(size):
+            raise ValueError(f"canvas is {self.canvas.get_width_height()}, expected {size}")
+        self._background = None
+        if animated:
+            self.canvas.draw()
+            self._background = self.canvas.copy_from_bbox(self.fig.bbox)
+
+    # -- building ---------------------------------------------------------------------
+
+    def _main_axes(self, rect: Sequence[float], bounds: Sequence[float]):
+        ax = self.fig.add_axes(rect)
+        ax.set_xlim(bounds[0], bounds[2])
+        ax.set_ylim(bounds[1], bounds[3])
+        ax.set_aspect("equal", adjustable="box")
+        ax.set_xticks([])
+        ax.set_yticks([])
+        return ax
+
+    def _label(self) -> GlyphLabel:
+        w, h = self.size
+        self.fig.text(0.97, 1.0 - 22.0 / h, self.view.name, ha="right", va="baseline",
+                      fontsize=11)
+        label = GlyphLabel((0.03 * w, h - 22.0), fontsize=11, dpi=self.fig.dpi)
+        self.fig.add_artist(label)
+        self._moving.append(label)
+        return label
+
+    def _build_physics(self) -> None:
+        view, world = self.view, self.view.world
+        assert world is not None and view.parts is not None
+        xmin, ymin, xmax, ymax = world.box
+        pad = 0.03 * max(xmax - xmin, ymax - ymin)
+        bounds = (xmin - pad, ymin - pad, xmax + pad, ymax + pad)
+        ax = self.ax = self._main_axes([0.03, 0.03, 0.94, 0.90], bounds)
+        ax.set_axis_off()
+        ax.add_patch(Rectangle((xmin, ymin), xmax - xmin, ymax - ymin, facecolor="#f7f7f2",
+                               edgecolor="black", linewidth=2.0, zorder=0))
+        d = 2 * world.robot_radius
+        n = view.x.shape[1]
+        self.goals = EllipseCollection(
+            np.full(n, d), np.full(n, d), np.zeros(n), units="xy", offsets=np.zeros((n, 2)),
+            offset_transform=ax.transData, facecolors=GOAL_YELLOW, edgecolors="#b8860b",
+            linewidths=0.8)
+        self.parts = PolyCollection(_rotate(world.part_vertices, view.parts[0]),
+                                    facecolors=PART_FILL, edgecolors="#1f3b5a", linewidths=1.0)
+        self.robots = EllipseCollection(
+            np.full(n, d), np.full(n, d), np.zeros(n), units="xy", offsets=np.zeros((n, 2)),
+            offset_transform=ax.transData, facecolors=ROBOT_RED, edgecolors="#7f0000",
+            linewidths=0.6)
+        self.ticks = LineCollection(np.zeros((n, 2, 2)), colors="black", linewidths=1.2)
+        for artist in (self.goals, self.parts, self.robots, self.ticks):
+            ax.add_collection(artist, autolim=False)
+        self._moving += [self.goals, self.parts, self.robots, self.ticks]
+        self.text = self._label()
+
+    def _build_kinematic(self, glyph: str) -> None:
+        view = self.view
+        xs = [view.x, view.goal_x, view.obstacles[:, 0] - view.obstacles[:, 2],
+              view.obstacles[:, 0] + view.obstacles[:, 2]]
+        ys = [view.y, view.goal_y, view.obstacles[:, 1] - view.obstacles[:, 2],
+              view.obstacles[:, 1] + view.obstacles[:, 2]]
+        allx = np.concatenate([np.ravel(a) for a in xs])
+        ally = np.concatenate([np.ravel(a) for a in ys])
+        allx, ally = allx[np.isfinite(allx)], ally[np.isfinite(ally)]
+        pad = 0.04 * max(np.ptp(allx), np.ptp(ally), 1e-9)
+        bounds = (allx.min() - pad, ally.min() - pad, allx.max() + pad, ally.max() + pad)
+        has_panel = len(view.error) > 1
+        main, panel = _stack(self.size, bounds, has_panel)
+        ax = self.ax = self._main_axes(main, bounds)
+        for ox, oy, r in view.obstacles:
+            ax.add_patch(Circle((ox, oy), r, facecolor="#9e9e9e", edgecolor="#424242", zorder=0))
+        n = view.x.shape[1]
+        span = max(bounds[2] - bounds[0], bounds[3] - bounds[1], 1e-9)
+        self.glyph = glyph
+        self.goals = ax.scatter(np.zeros(n), np.zeros(n), s=14, facecolors="none",
+                                edgecolors="#7f7f7f", linewidths=0.7)
+        self.trail_lines = LineCollection([], colors="#1f77b4", linewidths=1.0)
+        ax.add_collection(self.trail_lines, autolim=False)
+        if glyph == "unicycle":
+            L = 0.009 * span
+            self._triangle = np.array([[L, 0.0], [-0.6 * L, 0.45 * L], [-0.6 * L, -0.45 * L]])
+            self.robots = PolyCollection(np.zeros((n, 3, 2)), facecolors=ROBOT_RED,
+                                         edgecolors="#7f0000", linewidths=0.4)
+            ax.add_collection(self.robots, autolim=False)
+        else:
+            self.robots = ax.scatter(np.zeros(n), np.zeros(n), s=9, c=ROBOT_RED, linewidths=0)
+        self._moving += [self.goals, self.trail_lines, self.robots]
+        self.text = self._label()
+        if has_panel:
+            self._build_panel(panel)
+
+    def _build_panel(self, rect: Sequence[float]) -> None:
+        view = self.view
+        self.panel = panel = self.fig.add_axes(rect)
+        err = np.where(view.error > 0, view.error, np.nan)
+        panel.semilogy(view.error_step, err, color="#cccccc", linewidth=1.0)
+        panel.set_xlim(0, max(float(view.error_step[-1]), 1.0))
+        panel.set_xlabel("control step", fontsize=9)
+        panel.set_ylabel("mean distance", fontsize=9)
+        panel.tick_params(labelsize=8)
+        (self.curve,) = panel.semilogy([], [], color="#1f77b4", linewidth=1.5)
+        (self.dot,) = panel.semilogy([], [], "o", color="#1f77b4", markersize=4)
+        _log_ticks(panel, err)
+        self._err = err
+        self._moving += [self.curve, self.dot]
+
+    # -- per frame --------------------------------------------------------------------
+
+    def _label_text(self, i: int) -> str:
+        view = self.view
+        parts = [f"step {view.pose_step[i]:>{len(str(view.steps))}d}/{view.steps}"]
+        if view.time is not None:
+            width = len(f"{np.nanmax(view.time):.1f}")
+            parts.append(f"t = {view.time[i]:{width}.1f} s")
+        if view.phase is not None:
+            parts.append(f"phase {view.phase[i]}")
+        return "   ".join(parts)
+
+    def update(self, i: int) -> None:
+        """Move every animated artist to pose sample ``i`` (no drawing)."""
+        view = self.view
+        xy = np.column_stack([view.x[i], view.y[i]])
+        goals = np.column_stack([view.goal_x[i], view.goal_y[i]])
+        self.goals.set_offsets(goals)
+        self.text.set_text(self._label_text(i))
+        if view.physics:
+            assert view.world is not None and view.parts is not None
+            self.robots.set_offsets(xy)
+            r = view.world.robot_radius
+            tip = xy + r * np.column_stack([np.cos(view.theta[i]), np.sin(view.theta[i])])
+            self.ticks.set_segments(np.stack([xy, tip], axis=1))
+            self.parts.set_verts(_rotate(view.world.part_vertices, view.parts[i]))
+            return
+        if self.glyph == "unicycle":
+            pose = np.column_stack([xy, view.theta[i]])
+            self.robots.set_verts(_rotate(self._triangle, pose))
+        else:
+            self.robots.set_offsets(xy)
+        if self.trails:
+            upto = slice(0, i + 1)
+            self.trail_lines.set_segments(
+                [np.column_stack([view.x[upto, j], view.y[upto, j]]) for j in self.trails])
+        if hasattr(self, "curve"):
+            k = int(np.searchsorted(view.error_step, view.pose_step[i], side="right"))
+            self.curve.set_data(view.error_step[:k], self._err[:k])
+            self.dot.set_data(view.error_step[k - 1:k], self._err[k - 1:k])
+
+    def frame(self, i: int) -> memoryview:
+        """Pose sample ``i`` drawn; the canvas' (height, width, 4) RGBA buffer (no copy)."""
+        self.update(i)
+        if not self.animated:
+            self.canvas.draw()
+            return self.canvas.buffer_rgba()
+        self.canvas.restore_region(self._background)
+        for artist in self._moving:
+            self.fig.draw_artist(artist)
+        return self.canvas.buffer_rgba()
+
+    def to_pixels(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Data coordinates -> (column, row) of a frame's pixel array (row 0 at the top)."""
+        disp = self.ax.transData.transform(np.column_stack([np.ravel(x), np.ravel(y)]))
+        return disp[:, 0], self.size[1] - disp[:, 1]

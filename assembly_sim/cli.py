@@ -83,6 +83,15 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_check(args: argparse.Namespace) -> int:
+    from .golden import check
+
+    scenario = _load(args)
+    outcome = check(scenario, args.golden, tuple(args.set or ()), update=args.update)
+    print(outcome.report())
+    return 0 if outcome.passed else 1
+
+
 def _describe(path: Path) -> str:
     try:
         table = tomllib.loads(path.read_text(encoding="utf-8"))
@@ -125,6 +134,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, metavar="DIR", help="where summary.json goes")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
     p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("check", help="run a scenario and compare its final poses with a golden")
+    _add_scenario_args(p)
+    p.add_argument("--golden", metavar="FILE",
+                   help="golden file (default: tests/goldens/<scenario name>.json)")
+    p.add_argument("--update", action="store_true",
+                   help="rewrite this seed's golden entry from the run, keeping tolerances")
+    p.set_defaults(func=cmd_check)
 
     p = sub.add_parser("list", help="list the bundled scenarios")
     p.set_defaults(func=cmd_list)

@@ -1,0 +1,341 @@
+"""Golden final poses: a diff-friendly JSON file per scenario, and the comparison.
+
+A golden file holds, per (seed, overrides) run of one scenario, the final part and robot
+poses and the assembly metric, plus one set of tolerances for the whole file::
+
+    {
+      "format": "assembly_sim.golden/1",
+      "scenario": "assembly_hexagon",
+      "tolerance": {"part_position": 0.05, "part_angle_deg": 0.5,
+                    "robot_position": 0.5, "robot_angle_deg": 10.0},
+      "runs": [{"seed": 0, "set": [], "part_symmetry": 2,
+                "parts": [[x, y, angle_rad], ...], "robots": [[x, y, theta_rad], ...],
+                "assembly": {"corner_spread": ..., "orientation_error_deg": ...,
+                             "success": true}}]
+    }
+
+Positions are in scenario length units and compared per coordinate; angles are stored in
+radians and compared in degrees, wrapped across +-180 and modulo the part's rotational
+symmetry (a diamond looks the same after a half turn: ``part_symmetry = 2``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .schema import ScenarioError
+
+__all__ = [
+    "FORMAT",
+    "CheckOutcome",
+    "Deviation",
+    "GoldenRun",
+    "Tolerance",
+    "check",
+    "compare",
+    "default_golden_path",
+    "find_run",
+    "format_table",
+    "golden_run_from_summary",
+    "read_golden",
+    "rotational_symmetry",
+    "update_golden",
+]
+
+FORMAT = "assembly_sim.golden/1"
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """Largest accepted differences; see the README for how they were chosen."""
+
+    part_position: float = 0.05
+    part_angle_deg: float = 0.5
+    robot_position: float = 0.5
+    robot_angle_deg: float = 10.0
+
+
+@dataclass(frozen=True)
+class GoldenRun:
+    """The reference outcome of one run."""
+
+    seed: int
+    set: tuple[str, ...]
+    parts: list[list[float]]
+    robots: list[list[float]]
+    part_symmetry: int = 1
+    assembly: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Deviation:
+    """One compared quantity: a row of the table."""
+
+    item: str
+    quantity: str
+    golden: float | bool
+    got: float | bool
+    difference: float
+    tolerance: float
+
+    @property
+    def failed(self) -> bool:
+        if isinstance(self.golden, bool) or isinstance(self.got, bool):
+            return self.golden != self.got
+        return not self.difference <= self.tolerance
+
+
+def rotational_symmetry(vertices: Any, max_order: int = 12) -> int:
+    """The largest k such that turning the polygon by 360/k degrees maps it onto itself.
+
+    >>> rotational_symmetry([[-5, 0], [0, -2.9], [5, 0], [0, 2.9]])
+    2
+    >>> rotational_symmetry([[1, 1], [-1, 1], [-1, -1], [1, -1]])
+    4
+    """
+    pts = np.asarray(vertices, dtype=float)
+    pts = pts - pts.mean(axis=0)
+    scale = max(float(np.abs(pts).max()), 1e-12)
+    for k in range(max_order, 1, -1):
+        a = 2 * math.pi / k
+        rot = pts @ np.array([[math.cos(a), math.sin(a)], [-math.sin(a), math.cos(a)]])
+        gaps = np.linalg.norm(rot[:, None, :] - pts[None, :, :], axis=2).min(axis=1)
+        if gaps.max() <= 1e-6 * scale:
+            return k
+    return 1
+
+
+def _angle_diff_deg(a: float, b: float, symmetry: int = 1) -> float:
+    period = 360.0 / symmetry
+    d = (math.degrees(a - b) + period / 2) % period - period / 2
+    return abs(d)
+
+
+def golden_run_from_summary(summary: dict[str, Any], overrides: tuple[str, ...]) -> GoldenRun:
+    """The golden record of a finished run's summary."""
+    world = summary.get("world") or {}
+    vertices = world.get("part_vertices")
+    assembly = summary.get("assembly") or {}
+    keep = ("corner_spread", "orientation_error_deg", "success")
+    return GoldenRun(
+        seed=int(summary["seed"]),
+        set=tuple(overrides),
+        parts=[list(map(float, p)) for p in summary.get("parts_final", [])],
+        robots=[list(map(float, r)) for r in summary["robots_final"]],
+        part_symmetry=rotational_symmetry(vertices) if vertices else 1,
+        assembly={k: assembly[k] for k in keep if k in assembly},
+    )
+
+
+def compare(golden: GoldenRun, got: GoldenRun, tol: Tolerance) -> list[Deviation]:
+    """Every compared quantity, failing or not (``Deviation.failed`` tells)."""
+    if len(golden.parts) != len(got.parts):
+        raise ScenarioError(
+            f"golden has {len(golden.parts)} parts but the run has {len(got.parts)}; "
+            "is it the golden of another scenario? (--update rewrites it)"
+        )
+    if len(golden.robots) != len(got.robots):
+        raise ScenarioError(
+            f"golden has {len(golden.robots)} robots but the run has {len(got.robots)}"
+        )
+    rows: list[Deviation] = []
+    groups = (
+        ("part", golden.parts, got.parts, tol.part_position, tol.part_angle_deg,
+         golden.part_symmetry),
+        ("robot", golden.robots, got.robots, tol.robot_position, tol.robot_angle_deg, 1),
+    )
+    for name, want, have, pos_tol, ang_tol, sym in groups:
+        for i, (w, h) in enumerate(zip(want, have, strict=True)):
+            for axis, q in ((0, "x"), (1, "y")):
+                rows.append(Deviation(f"{name} {i}", q, w[axis], h[axis],
+                                      abs(h[axis] - w[axis]), pos_tol))
+            rows.append(Deviation(f"{name} {i}", "angle [deg]", math.degrees(w[2]),
+                                  math.degrees(h[2]), _angle_diff_deg(h[2], w[2], sym), ang_tol))
+    metric_tol = {"corner_spread": tol.part_position, "orientation_error_deg": tol.part_angle_deg}
+    for key, value in golden.assembly.items():
+        if key not in got.assembly:
+            continue
+        if key == "success":
+            rows.append(Deviation("assembly", key, bool(value), bool(got.assembly[key]), 0.0, 0.0))
+        else:
+            rows.append(Deviation("assembly", key, float(value), float(got.assembly[key]),
+                                  abs(float(got.assembly[key]) - float(value)), metric_tol[key]))
+    return rows
+
+
+def format_table(rows: list[Deviation], only_failed: bool = True) -> str:
+    """A readable table: item, quantity, golden, got, difference, tolerance."""
+    shown = [r for r in rows if r.failed or not only_failed]
+    header = ("item", "quantity", "golden", "got", "difference", "tolerance")
+
+    def cell(v: float | bool) -> str:
+        return str(v).lower() if isinstance(v, bool) else f"{v:.4f}"
+
+    body = [(r.item, r.quantity, cell(r.golden), cell(r.got), f"{r.difference:.4f}",
+             f"{r.tolerance:.4f}") for r in shown]
+    widths = [max(len(x) for x in col) for col in zip(header, *body, strict=False)]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)).rstrip()
+             for row in (header, *body)]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
+def _fail(path: Path, what: str) -> ScenarioError:
+    return ScenarioError(f"{path}: {what}")
+
+
+def read_golden(path: str | Path) -> tuple[str, Tolerance, list[GoldenRun]]:
+    """Parse and validate a golden file: ``(scenario name, tolerance, runs)``."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise _fail(path, "no such golden file (create it with --update)") from None
+    except json.JSONDecodeError as err:
+        raise _fail(path, f"not valid JSON (line {err.lineno}, column {err.colno}): {err.msg}")\
+            from None
+    except UnicodeDecodeError as err:
+        raise _fail(path, f"not UTF-8 text (byte {err.start})") from None
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise _fail(path, f"format: expected {FORMAT!r}")
+    try:
+        tol = Tolerance(**{k: float(v) for k, v in data.get("tolerance", {}).items()})
+    except (TypeError, ValueError) as err:
+        allowed = ", ".join(Tolerance.__dataclass_fields__)
+        raise _fail(path, f"tolerance: expected numbers for {allowed} ({err})") from None
+    if any(v < 0 for v in asdict(tol).values()):
+        raise _fail(path, "tolerance: values must be >= 0")
+    runs = []
+    for i, entry in enumerate(data.get("runs", [])):
+        try:
+            run = GoldenRun(
+                seed=int(entry["seed"]), set=tuple(entry.get("set", ())),
+                parts=entry["parts"], robots=entry["robots"],
+                part_symmetry=int(entry.get("part_symmetry", 1)),
+                assembly=dict(entry.get("assembly", {})),
+            )
+            for pose in (*run.parts, *run.robots):
+                if len(pose) != 3 or not all(isinstance(v, (int, float)) for v in pose):
+                    raise ValueError("a pose is not [x, y, angle]")
+        except (KeyError, TypeError, ValueError) as err:
+            raise _fail(path, f"runs[{i}]: malformed entry ({err})") from None
+        runs.append(run)
+    if not isinstance(data.get("scenario"), str):
+        raise _fail(path, "scenario: expected the scenario's name (a string)")
+    return data["scenario"], tol, runs
+
+
+def find_run(runs: list[GoldenRun], seed: int) -> GoldenRun | None:
+    """The entry for ``seed``; entries are keyed by seed alone, so that a run with changed
+    ``--set`` overrides is compared against (and fails against) the unchanged reference."""
+    return next((run for run in runs if run.seed == seed), None)
+
+
+@dataclass(frozen=True)
+class CheckOutcome:
+    """What ``check`` found for one scenario and seed."""
+
+    scenario: str
+    seed: int
+    golden_path: Path
+    rows: list[Deviation]
+    updated: bool = False
+
+    @property
+    def failures(self) -> list[Deviation]:
+        return [r for r in self.rows if r.failed]
+
+    @property
+    def passed(self) -> bool:
+        return not self.failures
+
+    def report(self) -> str:
+        """One line when it passes; the table of what moved when it does not."""
+        where = f"{self.scenario} (seed {self.seed})"
+        if self.updated:
+            return f"{where}: updated {self.golden_path}"
+        if self.passed:
+            worst = max((r.difference / r.tolerance for r in self.rows if r.tolerance > 0),
+                        default=0.0)
+            return (f"{where}: final poses match {self.golden_path} ({len(self.rows)} "
+                    f"quantities; largest deviation {worst:.0%} of its tolerance)")
+        return (f"{where}: {len(self.failures)} of {len(self.rows)} quantities moved beyond "
+                f"tolerance against {self.golden_path}\n{format_table(self.rows)}")
+
+
+def default_golden_path(scenario_name: str) -> Path:
+    """``tests/goldens/<scenario name>.json`` under the current directory."""
+    return Path("tests") / "goldens" / f"{scenario_name}.json"
+
+
+def check(
+    scenario: Any,
+    golden_path: str | Path | None = None,
+    overrides: tuple[str, ...] = (),
+    *,
+    update: bool = False,
+) -> CheckOutcome:
+    """Run a loaded scenario and compare its final poses with the golden file.
+
+    With ``update`` the golden entry for the scenario's seed is (re)written instead, keeping
+    the file's tolerances. Raises :class:`ScenarioError` for a missing, corrupt or
+    mismatched golden.
+    """
+    from .runner import run
+
+    path = Path(golden_path) if golden_path else default_golden_path(scenario.name)
+    if not update:  # validate the golden before paying for the run
+        name, tol, runs = read_golden(path)
+        if name != scenario.name:
+            raise _fail(path, f"is the golden of scenario {name!r}, not {scenario.name!r}")
+        want = find_run(runs, scenario.seed)
+        if want is None:
+            seeds = ", ".join(str(r.seed) for r in runs) or "none"
+            raise _fail(path, f"has no entry for seed {scenario.seed} (seeds: {seeds}); "
+                              "add one with --update")
+    got = golden_run_from_summary(run(scenario).summary, overrides)
+    if update:
+        update_golden(path, scenario.name, got)
+        return CheckOutcome(scenario.name, scenario.seed, path, [], updated=True)
+    return CheckOutcome(scenario.name, scenario.seed, path, compare(want, got, tol))
+
+
+def update_golden(path: str | Path, scenario: str, got: GoldenRun) -> None:
+    """Add or replace the run's entry, keeping the file's tolerances and other runs."""
+    from .storage import atomic_path
+
+    path = Path(path)
+    tol, runs = Tolerance(), []
+    if path.exists():
+        name, tol, runs = read_golden(path)
+        if name != scenario:
+            raise _fail(path, f"is the golden of scenario {name!r}, not {scenario!r}")
+    runs = [r for r in runs if r.seed != got.seed]
+    runs.append(got)
+    runs.sort(key=lambda r: r.seed)
+    data = {"format": FORMAT, "scenario": scenario, "tolerance": asdict(tol),
+            "runs": [_run_dict(r) for r in runs]}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(path) as tmp:
+        tmp.write_text(_dumps(data) + "\n", encoding="utf-8")
+
+
+def _run_dict(run: GoldenRun) -> dict[str, Any]:
+    d = asdict(run)
+    d["set"] = list(run.set)
+    return d
+
+
+def _dumps(data: dict[str, Any]) -> str:
+    """JSON with one pose per line: readable, and a moved pose is a one-line diff."""
+    text = json.dumps(data, indent=2)
+    # Collapse innermost [x, y, angle] lists onto one line.
+    return re.sub(r"\[\s+([-\d.eE+]+),\s+([-\d.eE+]+),\s+([-\d.eE+]+)\s+\]",
+                  r"[\1, \2, \3]", text)

@@ -58,6 +58,12 @@ def cmd_run(args: argparse.Namespace) -> int:
     from .storage import write_result
 
     scenario = _load(args)
+    render = None
+    if args.video is not None or args.still is not None:  # matplotlib only when asked for
+        from .render import commands as render
+
+        options = render.RenderOptions.from_args(args)
+        scenario, options = render.prepare_scenario(scenario, options)
     bar = _progress_bar(scenario.steps, args.quiet, scenario.name)
     done = 0
 
@@ -80,6 +86,9 @@ def cmd_run(args: argparse.Namespace) -> int:
             f"{s['initial_error']:.4g} -> {s['final_error']:.4g} in {s['wall_seconds']:.2f} s;"
             f" wrote {out}/summary.json"
         )
+    if render is not None:
+        summary = render.scenario_extras(result.summary, scenario)
+        render.render_outputs(summary, result.history, options, quiet=args.quiet)
     return 0
 
 
@@ -121,6 +130,7 @@ def _add_scenario_args(p: argparse.ArgumentParser) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
+    from .render.commands import add_render_args, add_render_commands
 
     parser = argparse.ArgumentParser(
         prog="assembly-sim",
@@ -133,6 +143,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_scenario_args(p)
     p.add_argument("--out", required=True, metavar="DIR", help="where summary.json goes")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
+    add_render_args(p)
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("check", help="run a scenario and compare its final poses with a golden")
@@ -145,6 +156,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("list", help="list the bundled scenarios")
     p.set_defaults(func=cmd_list)
+    add_render_commands(sub)
     return parser
 
 

@@ -1,0 +1,56 @@
+"""``assembly-sim reproduce --quick``: every figure and every claim row is written."""
+
+from __future__ import annotations
+
+import json
+
+from assembly_sim.reproduce import Sizes, experiments
+
+FIGURES = ["2_1", "3_1", "3_2", "3_4", "3_5", "3_6", "3_7", "3_8", "3_9"]
+CLAIMS = [
+    "k = 5n converges exactly",
+    "k = 2n is ill-conditioned",
+    "give the same error curve",
+    "identical robots without noise get stuck",
+    "weighting by 1/eps improves convergence",
+    "unidirectional converges slower",
+    "large noise: the error diverges",
+    "keep every robot out of the obstacles",
+    "stabilizes around 0.37",
+]
+
+
+def test_reproduce_quick_writes_figures_and_report(cli, tmp_path):
+    out = tmp_path / "rep"
+    proc = cli("reproduce", "--out", out, "--quick", "--quiet", check=True)
+    assert proc.stdout == ""
+    report = json.loads((out / "report.json").read_text())
+    text = (out / "report.md").read_text()
+    assert report["quick"] is True
+    for fig in FIGURES:
+        assert (out / f"fig{fig}.png").stat().st_size > 1000
+        assert f"fig{fig}.png" in report["figures"]
+    claims = [row["claim"] for row in report["claims"]]
+    for words in CLAIMS:
+        assert any(words in c for c in claims), words
+        assert words in text
+    for row in report["claims"]:
+        assert row["reproduced"] in (True, False, None)
+        assert row["measured"]
+    # the exact least-squares claim holds even at quick sizes
+    assert report["claims"][0]["reproduced"] is True
+
+
+def test_full_sizes_are_the_thesis_sizes():
+    full = {e.key: e for e in experiments(Sizes.pick(quick=False))}
+    assert "robots.count=2000" in full["fig3_1/n=2000"].overrides
+    assert "continuous.t_end=100000.0" in full["fig3_2/n=1000"].overrides
+    assert "steps=10000" in full["fig3_6/0.1"].overrides
+    assert "steps=20000" in full["fig3_9/1/eps"].overrides
+
+
+def test_bad_out_is_one_line(cli, tmp_path):
+    target = tmp_path / "file"
+    target.write_text("x")
+    proc = cli("reproduce", "--out", target, "--quick")
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1

@@ -157,6 +157,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("list", help="list the bundled scenarios")
     p.set_defaults(func=cmd_list)
     add_render_commands(sub)
+    from .reproduce import add_reproduce_command
+
+    add_reproduce_command(sub)
     return parser
 
 

@@ -1,6 +1,6 @@
 """Benchmark the renderer against the naive way, on the same frames, in one process.
 
-    .venv/bin/python tools/bench_render.py [--frames 150] [--size 640x640]
+    .venv/bin/python tools/bench_render.py [--frames 150] [--size 640x640] [--run DIR]
 
 Run data: the bundled hexagon assembly run (``scenarios/assembly_hexagon.toml`` run
 through the library with poses recorded at the video stride) when that scenario and the
@@ -92,9 +92,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--frames", type=int, default=150, help="about this many frames (150)")
     ap.add_argument("--size", default="640x640", help="frame size (640x640)")
     ap.add_argument("--fps", type=float, default=30.0)
+    ap.add_argument("--run", metavar="DIR", help="use this saved run instead (e.g. a hexagon "
+                    "run written by `assembly-sim run ... --out DIR`)")
     args = ap.parse_args(argv)
     size = parse_size(args.size)
-    summary, history, stride, source = hexagon_or_synthetic(args.frames)
+    if args.run:
+        from assembly_sim.render.frames import RunView
+        from assembly_sim.storage import read_history, read_summary
+
+        summary, history = read_summary(args.run), read_history(args.run)
+        view = RunView.from_run(summary, history)
+        every = max(view.recorded_every(), 1)
+        stride = every * max(1, math.ceil(view.samples / args.frames))
+        source = f"saved run {args.run} ({summary.get('scenario')}, {view.samples} samples)"
+    else:
+        summary, history, stride, source = hexagon_or_synthetic(args.frames)
     print(f"data: {source}")
     with tempfile.TemporaryDirectory() as tmp:
         began = time.perf_counter()

@@ -20,7 +20,7 @@ from typing import Any
 
 from ..schema import ScenarioError
 from .frames import RunView, default_stride, select_frames
-from .output import FrameWriter, atomic_dir, output_kind, parse_size, validate_fps
+from .output import FrameWriter, atomic_dir, output_kind, parse_size, shareable, validate_fps
 
 __all__ = [
     "RunView",
@@ -93,6 +93,8 @@ def render_video(
             writer.write(scene.frame(int(i)))
             if progress is not None:
                 progress(done, len(frames))
+        writer.close()
+        shareable(tmp)
     return target
 
 
@@ -128,6 +130,7 @@ def render_still(
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(path, ".png") as tmp:
         imsave(tmp, pixels, format="png")
+        shareable(tmp)
     return path
 
 

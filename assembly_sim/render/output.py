@@ -33,7 +33,15 @@ from typing import Literal
 
 from ..schema import ScenarioError
 
-__all__ = ["FrameWriter", "Kind", "atomic_dir", "output_kind", "parse_size", "validate_fps"]
+__all__ = [
+    "FrameWriter",
+    "Kind",
+    "atomic_dir",
+    "output_kind",
+    "parse_size",
+    "shareable",
+    "validate_fps",
+]
 
 Kind = Literal["mp4", "gif", "png-dir"]
 
@@ -86,6 +94,16 @@ def parse_size(text: str) -> tuple[int, int]:
             f"--size {text}: expected WIDTHxHEIGHT with even numbers in 64..4096, e.g. 640x640"
         )
     return size
+
+
+def shareable(path: Path) -> None:
+    """Give a finished temporary file or folder the usual permissions (umask applied).
+
+    Temporary names are created private (0600 / 0700); a video is meant to be shared.
+    """
+    mask = os.umask(0)
+    os.umask(mask)
+    os.chmod(path, (0o777 if Path(path).is_dir() else 0o666) & ~mask)
 
 
 @contextmanager
@@ -163,8 +181,13 @@ class FrameWriter:
         self.frames += 1
 
     def close(self) -> None:
-        """Finish the stream and wait; a failed ffmpeg is a :class:`ScenarioError`."""
+        """Finish the stream and wait; a failed ffmpeg is a :class:`ScenarioError`.
+
+        Closing twice is harmless.
+        """
         assert self._proc.stdin is not None
+        if self._proc.returncode == 0:
+            return
         try:
             self._proc.stdin.close()
         except BrokenPipeError:

@@ -12,6 +12,7 @@ from matplotlib.figure import Figure
 
 from ..schema import ScenarioError
 from ..storage import atomic_path
+from .output import shareable
 
 __all__ = ["plot_errors"]
 
@@ -61,4 +62,5 @@ def plot_errors(
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(path, ".png") as tmp:
         fig.savefig(tmp, format="png")
+        shareable(tmp)
     return path

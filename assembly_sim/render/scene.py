@@ -156,8 +156,9 @@ class Scene:
                                edgecolor="black", linewidth=2.0, zorder=0))
         d = 2 * world.robot_radius
         n = view.x.shape[1]
+        g = 1.5 * d  # goals a little larger: a robot on its goal keeps a yellow ring
         self.goals = EllipseCollection(
-            np.full(n, d), np.full(n, d), np.zeros(n), units="xy", offsets=np.zeros((n, 2)),
+            np.full(n, g), np.full(n, g), np.zeros(n), units="xy", offsets=np.zeros((n, 2)),
             offset_transform=ax.transData, facecolors=GOAL_YELLOW, edgecolors="#b8860b",
             linewidths=0.8)
         self.parts = PolyCollection(_rotate(world.part_vertices, view.parts[0]),

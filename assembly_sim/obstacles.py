@@ -12,7 +12,10 @@ is eq. 3.4's ``eta/2 cos(phi) (1/D - 1/Q*)^2`` times ``2 eta^2``; ``law`` select
 (``appendix`` is the default, as the thesis' figure was made with it). And eq. 3.5 adds
 the repulsion inside ``-mean(...)``, i.e. ``u = -F + mean(u_rep)``; with phi the angle
 from the heading to the obstacle that would drive robots *towards* obstacles, so we follow
-the MATLAB, which subtracts it: ``u = -F - mean(u_rep)``.
+the MATLAB, which subtracts it: ``u = -F - mean(u_rep)``. As in the MATLAB, the angle
+phi is taken from the *predicted* position, so the law assumes a step ``eps |u|`` shorter
+than an obstacle's radius (30 < 50 in the thesis' setup): a prediction past the centre
+would see the obstacle behind it.
 """
 
 from __future__ import annotations

@@ -109,12 +109,27 @@ def scenario_extras(summary: dict[str, Any], scenario: Any) -> dict[str, Any]:
     return {**summary, "obstacles": rows}
 
 
-def _bar(quiet: bool, desc: str):
-    if quiet or not sys.stderr.isatty():
-        return None
-    from tqdm import tqdm
+class _Bar:
+    """A tqdm bar of frames on a TTY only, made at the first frame (when the total is known)."""
 
-    return tqdm(desc=desc, unit="frame", delay=0.5, file=sys.stderr, leave=False)
+    def __init__(self, quiet: bool, desc: str) -> None:
+        self.enabled = not quiet and sys.stderr.isatty()
+        self.desc = desc
+        self.bar = None
+
+    def __call__(self, done: int, total: int) -> None:
+        if not self.enabled:
+            return
+        if self.bar is None:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, desc=self.desc, unit="frame", file=sys.stderr,
+                            leave=False)
+        self.bar.update(done - self.bar.n)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
 
 
 def render_outputs(summary: dict[str, Any], history: dict[str, Any], options: RenderOptions,
@@ -124,21 +139,14 @@ def render_outputs(summary: dict[str, Any], history: dict[str, Any], options: Re
 
     written = []
     if options.video is not None:
-        bar = _bar(quiet, f"render {Path(options.video).name}")
-
-        def progress(done: int, total: int) -> None:
-            if bar is not None:
-                bar.total = total
-                bar.update(1)
-
+        bar = _Bar(quiet, f"render {Path(options.video).name}")
         try:
             written.append(render_video(
                 summary, history, options.video, fps=options.fps, stride=options.stride,
                 size=options.size, trails=options.trails, glyph=options.glyph,
-                progress=progress))
+                progress=bar))
         finally:
-            if bar is not None:
-                bar.close()
+            bar.close()
     if options.still is not None:
         written.append(render_still(summary, history, options.still, frame=options.frame,
                                     size=options.size, trails=options.trails,

@@ -22,7 +22,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import EllipseCollection, LineCollection, PolyCollection
 from matplotlib.figure import Figure
-from matplotlib.patches import Circle, Rectangle
+from matplotlib.patches import Circle, PathPatch, Rectangle
+from matplotlib.path import Path
 
 from .frames import RunView
 from .label import GlyphLabel
@@ -77,6 +78,19 @@ def _log_ticks(ax, values: np.ndarray) -> None:
         ax.yaxis.set_major_formatter(FormatStrFormatter("%.3g"))
 
 
+def _compound(polygons: np.ndarray) -> Path:
+    """(k, m, 2) polygons as ONE closed compound path: one Agg call draws them all.
+
+    A collection of k paths costs matplotlib a few ms of Python per draw at k ~ 100; a
+    single ``PathPatch`` costs one ``draw_path``.
+    """
+    k, m, _ = polygons.shape
+    verts = np.concatenate([polygons, polygons[:, :1]], axis=1).reshape(-1, 2)
+    codes = np.full((k, m + 1), Path.LINETO, dtype=Path.code_type)
+    codes[:, 0], codes[:, -1] = Path.MOVETO, Path.CLOSEPOLY
+    return Path(verts, codes.ravel())
+
+
 class Scene:
     """The figure of one run, ready to draw any of its pose samples.
 
@@ -114,7 +128,9 @@ class Scene:
         if view.physics:
             self._build_physics()
         else:
-            self._build_kinematic("unicycle" if glyph == "auto" and n <= 300 else glyph)
+            if glyph == "auto":
+                glyph = "unicycle" if n <= 300 else "point"
+            self._build_kinematic(glyph)
         for artist in self._moving:
             artist.set_animated(animated)
         if self.canvas.get_width_height() != tuple(size):
@@ -192,16 +208,19 @@ class Scene:
         n = view.x.shape[1]
         span = max(bounds[2] - bounds[0], bounds[3] - bounds[1], 1e-9)
         self.glyph = glyph
-        self.goals = ax.scatter(np.zeros(n), np.zeros(n), s=14, facecolors="none",
-                                edgecolors="#7f7f7f", linewidths=0.7)
+        a = np.linspace(0, 2 * np.pi, 12, endpoint=False)
+        self._ring = 0.005 * span * np.column_stack([np.cos(a), np.sin(a)])
+        self.goals = PathPatch(_compound(np.zeros((n, 12, 2))), facecolor="none",
+                               edgecolor="#7f7f7f", linewidth=0.7)
+        ax.add_patch(self.goals)
         self.trail_lines = LineCollection([], colors="#1f77b4", linewidths=1.0)
         ax.add_collection(self.trail_lines, autolim=False)
         if glyph == "unicycle":
             L = 0.009 * span
             self._triangle = np.array([[L, 0.0], [-0.6 * L, 0.45 * L], [-0.6 * L, -0.45 * L]])
-            self.robots = PolyCollection(np.zeros((n, 3, 2)), facecolors=ROBOT_RED,
-                                         edgecolors="#7f0000", linewidths=0.4)
-            ax.add_collection(self.robots, autolim=False)
+            self.robots = PathPatch(_compound(np.zeros((n, 3, 2))), facecolor=ROBOT_RED,
+                                    edgecolor="none", linewidth=0)
+            ax.add_patch(self.robots)
         else:
             self.robots = ax.scatter(np.zeros(n), np.zeros(n), s=9, c=ROBOT_RED, linewidths=0)
         self._moving += [self.goals, self.trail_lines, self.robots]
@@ -241,9 +260,9 @@ class Scene:
         view = self.view
         xy = np.column_stack([view.x[i], view.y[i]])
         goals = np.column_stack([view.goal_x[i], view.goal_y[i]])
-        self.goals.set_offsets(goals)
         self.text.set_text(self._label_text(i))
         if view.physics:
+            self.goals.set_offsets(goals)
             assert view.world is not None and view.parts is not None
             self.robots.set_offsets(xy)
             r = view.world.robot_radius
@@ -251,9 +270,10 @@ class Scene:
             self.ticks.set_segments(np.stack([xy, tip], axis=1))
             self.parts.set_verts(_rotate(view.world.part_vertices, view.parts[i]))
             return
+        self.goals.set_path(_compound(goals[:, None, :] + self._ring[None]))
         if self.glyph == "unicycle":
             pose = np.column_stack([xy, view.theta[i]])
-            self.robots.set_verts(_rotate(self._triangle, pose))
+            self.robots.set_path(_compound(_rotate(self._triangle, pose)))
         else:
             self.robots.set_offsets(xy)
         if self.trails:

@@ -105,8 +105,10 @@ def formation_points(spec: Formation, n: int) -> np.ndarray:
             return grid(n, spec.center, spec.width, spec.height)
         case "point":
             return np.tile(np.asarray(spec.center, dtype=float), (n, 1))
-        case "points":
+        case "points" | "trajectory":  # a trajectory's goals at step 0
             return np.asarray(spec.points, dtype=float).reshape(n, 2)
+        case "mean":
+            raise ValueError("the ensemble-mean goal is measured from poses, not a formation")
     raise AssertionError(spec.shape)
 
 

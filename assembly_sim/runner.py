@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from . import __version__
+from .commands import Command
 from .control import lyapunov, mean_distance, mean_squared
 from .formations import formation_headings, formation_points
 from .kinematic import KinematicEnsemble, OdometryNoise
@@ -24,6 +25,9 @@ from .scenario import Robots, Scenario
 __all__ = ["Goals", "Result", "Setup", "epsilons", "run", "run_commands", "sample_steps"]
 
 Progress = Callable[[int], None]
+Poses = tuple[np.ndarray, np.ndarray, np.ndarray]
+#: Called after every command with the poses before and after it (calibration, clearance).
+StepObserver = Callable[[Command, Poses, Poses], None]
 
 
 def epsilons(robots: Robots) -> np.ndarray:
@@ -36,7 +40,9 @@ def epsilons(robots: Robots) -> np.ndarray:
 class Goals:
     """Goals per control step: fixed ``(n, 2)``, or a trajectory ``(T, n, 2)``.
 
-    Step k uses ``trajectory[min(k, T - 1)]``: a trajectory holds its last goal.
+    Step k uses ``trajectory[min(k, T - 1)]``: a trajectory holds its last goal. Goals
+    that depend on the ensemble (e.g. its mean, ``tracking.EnsembleMean``) have the same
+    ``at(step, poses)`` and read the measured ``poses``; these fixed ones ignore them.
     """
 
     def __init__(self, points: np.ndarray) -> None:
@@ -51,7 +57,7 @@ class Goals:
     def moving(self) -> bool:
         return len(self.trajectory) > 1
 
-    def at(self, step: int) -> np.ndarray:
+    def at(self, step: int, poses: Poses | None = None) -> np.ndarray:
         return self.trajectory[min(step, len(self.trajectory) - 1)]
 
 
@@ -67,6 +73,8 @@ class Setup:
     report: Callable[[], dict[str, Any]] = field(default=lambda: {})
     #: extra arrays to record with each pose sample (e.g. part poses for rendering)
     snapshot: Callable[[], dict[str, np.ndarray]] | None = None
+    #: called after every command as ``observer(command, poses_before, poses_after)``
+    observers: tuple[StepObserver, ...] = ()
 
 
 @dataclass
@@ -84,10 +92,12 @@ def sample_steps(steps: int, samples: int) -> np.ndarray:
 
 def build_discrete(scenario: Scenario, rng: np.random.Generator) -> Setup:
     """The kinematic ensemble of a ``discrete`` scenario."""
+    from .extensions import extend, goals_for
+
     n = scenario.robots.count
     start = formation_points(scenario.start, n)
     theta = formation_headings(scenario.start, start, rng)
-    goal = formation_points(scenario.goal, n)
+    goal = goals_for(scenario)
     eps = epsilons(scenario.robots)
     noise = OdometryNoise(**vars(scenario.noise))
     plant = KinematicEnsemble(start[:, 0], start[:, 1], theta, eps, noise, rng)
@@ -100,7 +110,7 @@ def build_discrete(scenario: Scenario, rng: np.random.Generator) -> Setup:
         unidirectional=c.unidirectional,
         dispersion=c.dispersion,
     )
-    return Setup(plant=plant, policy=policy, goals=Goals(goal), eps=eps)
+    return extend(scenario, Setup(plant=plant, policy=policy, goals=goal, eps=eps))
 
 
 BUILDERS: dict[str, Callable[[Scenario, np.random.Generator], Setup]] = {
@@ -150,14 +160,17 @@ def run_commands(
                     extras.setdefault(key, []).append(np.array(value))
 
     policy.reset()
-    record(0, goals.at(0))
+    record(0, goals.at(0, plant.poses()))
     for k in range(1, steps + 1):
-        goal = goals.at(k)
+        goal = goals.at(k, plant.poses())
         for _stage in range(2):
             x, y, theta = plant.poses()
             obs = Observation(x, y, theta, goal[:, 0], goal[:, 1])
             command = policy.act(obs)
+            before = (x.copy(), y.copy(), theta.copy()) if setup.observers else None
             plant.execute(command)
+            for observer in setup.observers:
+                observer(command, before, plant.poses())  # type: ignore[arg-type]
         translations[k - 1] = command.distance
         record(k, goal)
         if progress is not None:
@@ -191,7 +204,7 @@ def run(scenario: Scenario, *, progress: Progress | None = None) -> Result:
         progress=progress,
     )
     x, y, theta = setup.plant.poses()
-    goal = setup.goals.at(scenario.steps)
+    goal = setup.goals.at(scenario.steps, (x, y, theta))
     summary: dict[str, Any] = {
         "scenario": scenario.name,
         "engine": scenario.engine,

@@ -13,13 +13,17 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal, get_origin
 
+from .goalspec import GoalPhase
 from .schema import ScenarioError, bound, describe, dotted_keys, parse, value_type_of
 
 __all__ = [
+    "Avoidance",
+    "Calibration",
     "Continuous",
     "Control",
     "Formation",
     "Noise",
+    "Obstacle",
     "Record",
     "Robots",
     "Scenario",
@@ -40,6 +44,9 @@ class Robots:
     count: int = bound(120, min=1)
     delta: float = bound(0.5, min=0.0, lt=1.0)
     epsilon: tuple[float, ...] | None = bound(None, gt=0.0)
+    #: > 0: car-like vehicles that turn on circles of this radius (sec. 3.2, Fig. 3.3);
+    #: formations then place each vehicle's centre of rotation
+    turning_radius: float = bound(0.0, min=0.0)
 
     def __post_init__(self) -> None:
         if self.epsilon is not None and len(self.epsilon) != self.count:
@@ -72,7 +79,9 @@ class Control:
     horizon: int = bound(0, min=0)
 
 
-Shape = Literal["word", "line", "box", "circle", "grid", "point", "points"]
+Shape = Literal[
+    "word", "line", "box", "circle", "grid", "point", "points", "trajectory", "mean"
+]
 Headings = Literal["constant", "random", "polar"]
 
 
@@ -84,6 +93,9 @@ class Formation:
     ``width`` long at ``angle``; ``box`` is the outline and ``grid`` the filled rectangle
     ``width`` x ``height``; ``circle`` has ``radius``; ``point`` puts every robot at
     ``center``; ``points`` lists one (x, y) per robot. All are centred on ``center``.
+    Goals only: ``trajectory`` starts at ``points`` and moves through ``phases``
+    (see :mod:`goalspec`); ``mean`` is the ensemble's mean position, re-measured every
+    control step (gathering, and dispersion with ``control.dispersion``, sec. 5.1).
     Headings (start only): ``constant`` = ``heading``, ``random`` = uniform on [0, 2 pi),
     ``polar`` = each robot's polar angle about ``center`` (Fig. 3.2).
     """
@@ -98,6 +110,7 @@ class Formation:
     points: tuple[tuple[float, float], ...] = ()
     heading: float = 0.0
     headings: Headings = "constant"
+    phases: tuple[GoalPhase, ...] = ()
 
     def __post_init__(self) -> None:
         if self.shape == "word" and not self.text.strip():
@@ -112,6 +125,39 @@ class Record:
 
     error_samples: int = bound(2000, min=2)
     poses_every: int = bound(0, min=0)
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A circular obstacle (``[[obstacles]]``): centre ``x``, ``y`` and ``radius``."""
+
+    x: float
+    y: float
+    radius: float = bound(gt=0.0)
+
+
+@dataclass(frozen=True)
+class Avoidance:
+    """Potential-field repulsion from ``obstacles`` (eq. 3.4-3.5): gain ``eta``, range
+    ``q_star``; ``law`` = ``appendix`` (the MATLAB's ``eta cos(phi) (eta/D - eta/Q*)^2``)
+    or ``equation`` (eq. 3.4's ``eta/2 cos(phi) (1/D - 1/Q*)^2``)."""
+
+    eta: float = bound(20.0, gt=0.0)
+    q_star: float = bound(30.0, gt=0.0)
+    law: Literal["appendix", "equation"] = "appendix"
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """Online epsilon calibration (sec. 4.3): after every translation u each estimate
+    moves by ``gain |u| / max_distance (d_i / |u| - eps_i)``; ``max_distance`` defaults
+    to ``control.saturation``. ``initial``: the policy's first estimates, the true eps
+    (``known``) or all ones (``ones``, also without calibration: an uncalibrated policy)."""
+
+    enabled: bool = False
+    gain: float = bound(0.1, gt=0.0, max=1.0)
+    max_distance: float | None = bound(None, gt=0.0)
+    initial: Literal["known", "ones"] = "known"
 
 
 @dataclass(frozen=True)
@@ -149,15 +195,49 @@ class Scenario:
     )
     record: Record = field(default_factory=Record)
     continuous: Continuous = field(default_factory=Continuous)
+    obstacles: tuple[Obstacle, ...] = ()
+    avoidance: Avoidance = field(default_factory=Avoidance)
+    calibration: Calibration = field(default_factory=Calibration)
+
 
     def __post_init__(self) -> None:
         for key in ("start", "goal"):
             formation = getattr(self, key)
-            if formation.shape == "points" and len(formation.points) != self.robots.count:
+            shape = formation.shape
+            if shape in ("points", "trajectory") and len(formation.points) != self.robots.count:
                 raise ScenarioError(
                     f"{key}.points has {len(formation.points)} points; expected robots.count"
                     f" = {self.robots.count}"
                 )
+        _check_extensions(self)
+
+
+def _check_extensions(s: Scenario) -> None:
+    """Cross-key checks for goal trajectories, mean goals and calibration."""
+    if s.start.shape in ("trajectory", "mean"):
+        raise ScenarioError(f"start.shape = {s.start.shape!r} is only allowed for goal")
+    previous = 0
+    for p, phase in enumerate(s.goal.phases):
+        if len(phase.segments) != s.robots.count:
+            raise ScenarioError(
+                f"goal.phases[{p}].segments has {len(phase.segments)} entries; expected "
+                f"robots.count = {s.robots.count}"
+            )
+        if phase.until <= previous:
+            raise ScenarioError(f"goal.phases[{p}].until = {phase.until} must exceed {previous}")
+        previous = phase.until
+    if s.goal.phases and s.goal.shape != "trajectory":
+        raise ScenarioError('goal.phases needs goal.shape = "trajectory"')
+    c = s.calibration
+    if c.enabled:
+        reach = c.max_distance if c.max_distance is not None else s.control.saturation
+        if not math.isfinite(reach):
+            raise ScenarioError("calibration.max_distance is needed when control.saturation = inf")
+        if c.gain * s.control.saturation > reach:
+            raise ScenarioError(
+                f"calibration: gain * control.saturation = {c.gain * s.control.saturation:g} "
+                f"exceeds max_distance = {reach:g}; the update would overshoot"
+            )
 
 
 def _parse_value(key: str, text: str, hint: Any) -> Any:

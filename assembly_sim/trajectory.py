@@ -214,7 +214,9 @@ def _pair(value: object, where: str) -> tuple[float, float]:
 def _segment_from_dict(data: Mapping[str, object], where: str) -> Segment:
     keys = set(data)
     if len(keys) != 1 or not keys <= _SEGMENT_KEYS:
-        raise ValueError(f"{where}: a segment is exactly one of {sorted(_SEGMENT_KEYS)}, got {sorted(keys)}")
+        raise ValueError(
+            f"{where}: a segment is exactly one of {sorted(_SEGMENT_KEYS)}, got {sorted(keys)}"
+        )
     (kind,) = keys
     value = data[kind]
     if kind == "move_to":

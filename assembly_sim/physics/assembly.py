@@ -89,8 +89,8 @@ def orientation_error_deg(angles: np.ndarray) -> float:
 
     >>> orientation_error_deg(np.radians([-90.0, -30.0, 30.0]))
     0.0
-    >>> round(orientation_error_deg(np.radians([0.0, 62.0, 119.0])), 6)
-    2.0
+    >>> round(orientation_error_deg(np.radians([0.0, 62.0, 119.0])), 6)  # 119 - 62 = 57
+    3.0
     """
     axis = np.degrees(np.asarray(angles, dtype=float)) % 180.0
     worst = 0.0

@@ -39,7 +39,7 @@ def turn_impulse(angle: float, friction: float, moment: float) -> float:
 def translate_impulse(distance: float, gain: float, friction: float, mass: float) -> float:
     """Linear impulse [mass length / s] that slides a body ``gain * distance`` against friction.
 
-    >>> translate_impulse(-2.0, 0.5, 1.0, 4.0)
+    >>> translate_impulse(-2.0, 0.5, 1.0, 2.0)
     -2.0
     """
     return math.copysign(math.sqrt(2.0 * abs(distance) * gain * friction * mass), distance)
@@ -96,8 +96,12 @@ class PhysicsPlant:
         elif isinstance(command, Translate):
             distance = np.asarray(command.distance, dtype=float)
             if distance.ndim != 0:
-                raise ValueError("the physics plant runs one ensemble: Translate.distance must be a scalar")
-            nominal = translate_impulse(float(distance), p.translate_gain, p.friction, world.robot_mass)
+                raise ValueError(
+                    "the physics plant runs one ensemble: Translate.distance must be a scalar"
+                )
+            nominal = translate_impulse(
+                float(distance), p.translate_gain, p.friction, world.robot_mass
+            )
         else:
             raise TypeError(f"unknown command {command!r}")
         impulses = self._robot_impulses(nominal)
@@ -117,7 +121,9 @@ class PhysicsPlant:
         impulses = self.eps * nominal
         if self.params.impulse_noise > 0:
             assert self.rng is not None
-            impulses = impulses * (1.0 + self.params.impulse_noise * self.rng.standard_normal(self.eps.shape))
+            impulses = impulses * (
+                1.0 + self.params.impulse_noise * self.rng.standard_normal(self.eps.shape)
+            )
         return impulses
 
     def wait_steps(self, nominal: float) -> int:

@@ -76,7 +76,9 @@ def run_assembly(
     plant = PhysicsPlant(eps, params, layout, rng)
     policy = EnsemblePolicy(eps, turn=math.pi / 2, inverse_epsilon=True)
     goals = plan.evaluate()
-    steps = default_control_steps(plan, per_control_step) if control_steps is None else control_steps
+    steps = (
+        default_control_steps(plan, per_control_step) if control_steps is None else control_steps
+    )
     for k in range(steps):
         goal = goals[goal_index(k, plan.steps, per_control_step)]
         for _ in range(2):

@@ -40,14 +40,16 @@ class PhysicsParams:
     ----------
     friction : FRICTION, the top-down friction force [mass length / s^2] *and* torque
         [mass length^2 / s^2] of every dynamic body (the same number for both, as the
-        original sets ``maxForce = maxTorque = FRICTION``). It sets the time scale: a
-        quarter turn lasts ``sqrt(pi I / friction)`` seconds. 1.0 makes a robot's quarter
-        turn last ~33 physics steps at 60 Hz (discretisation error ~3 %) while a whole
-        run stays a few seconds of wall time.
-    robot_radius : disc radius [length]. Robots start 2 apart, so it must be < 1; 0.5
-        leaves a clear gap and fits between the goal markers of phase 2.
-    robot_density : robot mass per area [mass / length^2]; 1.0 gives m = 0.785,
-        I = m r^2 / 2 = 0.098.
+        original sets ``maxForce = maxTorque = FRICTION``). With the masses fixed it only
+        sets the time scale, i.e. how many physics steps a command lasts: 1.0 makes a
+        robot's quarter turn last ``sqrt(pi I / friction)`` = 1.13 s = 68 steps at 60 Hz
+        (discretisation error ~1.5 %), and a whole demo run ~550k steps.
+    robot_radius : disc radius [length]. Robots start 2 apart, so it must be < 1. 0.6
+        was tuned: 0.4 and 0.5 (with the lighter robots) let the weak robots 0 and 1 slip
+        past the bottom diamond in phase 4; 0.8 loses a diamond altogether.
+    robot_density : robot mass per area [mass / length^2]; 2.0 gives m = 2.26 (0.39 of
+        a diamond's 5.77) and I = m r^2 / 2 = 0.41. Tuned: density 1 (m = 0.79 at r = 0.5)
+        pushes the diamonds too weakly, the robots lag and the hexagon does not close.
     part_density : diamond mass per area (the original's 0.2; a diamond weighs 5.77).
     contact_friction : Coulomb friction coefficient of a robot-part or part-part contact
         (Box2D's default 0.2). pymunk multiplies the two shapes' coefficients, so each
@@ -66,8 +68,8 @@ class PhysicsParams:
     """
 
     friction: float = 1.0
-    robot_radius: float = 0.5
-    robot_density: float = 1.0
+    robot_radius: float = 0.6
+    robot_density: float = 2.0
     part_density: float = 0.2
     contact_friction: float = 0.2
     dt: float = 1.0 / 60.0
@@ -172,11 +174,15 @@ class AssemblyWorld:
         self._add_walls()
         shape_friction = math.sqrt(p.contact_friction)
         self.parts = tuple(
-            self._add_body(pymunk.Poly(None, self.layout.diamond), p.part_density, pose, shape_friction)
+            self._add_body(
+                pymunk.Poly(None, self.layout.diamond), p.part_density, pose, shape_friction
+            )
             for pose in self.layout.part_starts
         )
         self.robots = tuple(
-            self._add_body(pymunk.Circle(None, p.robot_radius), p.robot_density, pose, shape_friction)
+            self._add_body(
+                pymunk.Circle(None, p.robot_radius), p.robot_density, pose, shape_friction
+            )
             for pose in self.layout.robot_starts
         )
         self.robot_mass = float(self.robots[0].mass) if self.robots else 0.0

@@ -1,0 +1,120 @@
+"""``engine = "physics"``: build the pymunk plant, its goals and the policy from a scenario.
+
+The runner calls :func:`build_physics` (importing this module lazily, so pymunk is loaded
+only for physics runs) and then drives the plant exactly as it drives the kinematic
+ensemble: one ``EnsemblePolicy``, a turn and a translation per control step.
+
+Goal steps vs control steps: the thesis' ``Assemble::Step`` advances its goal index once
+per *command*, i.e. twice per control step, and steers to the new index. The scenario's
+``goal.phases[].until`` therefore count *goal steps* for this engine, and control step k
+(the runner's 1-based k) steers to goal index ``physics.goal_steps_per_control_step * k``
+(``trajectory.goal_index`` states the same rule 0-based).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..formations import formation_headings, formation_points
+from ..policy import EnsemblePolicy
+from ..runner import Goals, Setup, epsilons
+from ..scenario import Scenario
+from .assembly import assembly_score
+from .plant import PhysicsPlant
+from .world import AssemblyLayout, PhysicsParams
+
+__all__ = ["build_physics", "physics_params"]
+
+
+def physics_params(scenario: Scenario) -> PhysicsParams:
+    """The world numbers of ``scenario.physics``; ``wait_factor`` defaults to 1 + delta."""
+    p = scenario.physics
+    wait = p.wait_factor if p.wait_factor is not None else 1.0 + scenario.robots.delta
+    return PhysicsParams(
+        friction=p.friction,
+        robot_radius=p.robot_radius,
+        robot_density=p.robot_density,
+        part_density=p.part_density,
+        contact_friction=p.contact_friction,
+        dt=p.dt,
+        iterations=p.iterations,
+        translate_gain=p.translate_gain,
+        impulse_noise=p.impulse_noise,
+        wait_factor=wait,
+        collision_slop=p.collision_slop,
+    )
+
+
+def _goals(scenario: Scenario) -> Goals:
+    """Goals per control step: a trajectory is sampled every ``goal_steps_per_control_step``."""
+    goal = scenario.goal
+    if goal.shape != "trajectory":
+        from ..extensions import goals_for
+
+        fixed = goals_for(scenario)
+        if not isinstance(fixed, Goals):
+            raise ValueError(f"engine 'physics' does not support goal.shape = {goal.shape!r}")
+        return fixed
+    from ..tracking import goal_plan
+
+    per = scenario.physics.goal_steps_per_control_step
+    plan = goal_plan(goal, per * scenario.steps)
+    return Goals(plan.evaluate()[::per])
+
+
+def build_physics(scenario: Scenario, rng: np.random.Generator) -> Setup:
+    """The ``Setup`` of a physics scenario: plant, policy, goals and the assembly report."""
+    n = scenario.robots.count
+    start = formation_points(scenario.start, n)
+    theta = formation_headings(scenario.start, start, rng)
+    p = scenario.physics
+    layout = AssemblyLayout(
+        box=tuple(p.box),  # type: ignore[arg-type]
+        part_starts=tuple(tuple(row) for row in p.parts),  # type: ignore[misc]
+        robot_starts=tuple(
+            (float(x), float(y), float(t)) for (x, y), t in zip(start, theta, strict=True)
+        ),
+    )
+    eps = epsilons(scenario.robots)
+    plant = PhysicsPlant(eps, physics_params(scenario), layout, rng)
+    c = scenario.control
+    policy = EnsemblePolicy(
+        eps,
+        turn=c.turn,
+        saturation=c.saturation,
+        inverse_epsilon=c.inverse_epsilon,
+        unidirectional=c.unidirectional,
+        dispersion=c.dispersion,
+    )
+
+    def report() -> dict[str, Any]:
+        parts = plant.part_poses()
+        geometry = plant.geometry()
+        out: dict[str, Any] = {
+            "parts_final": parts.tolist(),
+            "physics_steps": plant.physics_steps,
+            "sim_time": plant.time,
+            "world": {
+                "box": list(geometry["box"]),  # type: ignore[call-overload]
+                "robot_radius": geometry["robot_radius"],
+                "part_vertices": np.asarray(geometry["diamond"]).tolist(),
+            },
+        }
+        if len(parts) == 3:
+            score = assembly_score(parts, p.spread_tol, p.angle_tol_deg)
+            out["assembly"] = score.to_dict()
+        return out
+
+    def snapshot() -> dict[str, np.ndarray]:
+        return {"parts": plant.part_poses(), "time": np.array(plant.time)}
+
+    return Setup(
+        plant=plant,
+        policy=policy,
+        goals=_goals(scenario),
+        eps=eps,
+        report=report,
+        snapshot=snapshot,
+    )

@@ -1,0 +1,92 @@
+"""The bundled assembly scenario end to end: hexagon, determinism, headless imports."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from assembly_sim.physics import PhysicsParams
+from assembly_sim.physics.run import run_assembly
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENARIO = ROOT / "scenarios" / "assembly_hexagon.toml"
+
+#: runs the CLI in-process and fails if matplotlib got imported on the way
+HEADLESS = """
+import sys
+from assembly_sim.cli import main
+code = main(sys.argv[1:])
+assert code == 0, code
+bad = [m for m in ("matplotlib", "pyplot") if m in sys.modules]
+assert not bad, f"headless physics run imported {bad}"
+"""
+
+
+def run_cli(out: Path, *extra: str) -> subprocess.Popen:
+    args = [sys.executable, "-c", HEADLESS, "run", str(SCENARIO), "--out", str(out), *extra]
+    return subprocess.Popen(
+        args, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+
+
+def finish(proc: subprocess.Popen, out: Path) -> dict:
+    _, err = proc.communicate(timeout=600)
+    assert proc.returncode == 0, err
+    return json.loads((out / "summary.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def bundled(tmp_path_factory) -> dict:
+    """summary.json of the bundled scenario, run headless in a subprocess."""
+    out = tmp_path_factory.mktemp("hexagon")
+    return finish(run_cli(out, "--quiet"), out)
+
+
+def test_bundled_scenario_assembles_the_hexagon(bundled: dict) -> None:
+    assembly = bundled["assembly"]
+    assert assembly["success"] is True
+    assert assembly["corner_spread"] <= 0.3
+    assert assembly["orientation_error_deg"] <= 3.0
+    parts = np.array(bundled["parts_final"])
+    assert parts.shape == (3, 3)
+    # the hexagon closes right of the box centre, where phase 4 steers the robots
+    assert -5.0 < assembly["meeting_point"][0] < 10.0
+    assert 45.0 < assembly["meeting_point"][1] < 55.0
+    assert bundled["engine"] == "physics"
+    assert bundled["world"]["box"] == [-40.0, 0.0, 40.0, 80.0]
+    assert bundled["physics_steps"] > 0
+
+
+def test_same_seed_is_bit_identical_in_two_processes(tmp_path: Path) -> None:
+    extra = ("--quiet", "--steps", "500", "--set", "physics.impulse_noise=0.05", "--seed", "7")
+    outs = [tmp_path / "a", tmp_path / "b"]
+    procs = [run_cli(out, *extra) for out in outs]  # both at once
+    first, second = (finish(p, o) for p, o in zip(procs, outs, strict=True))
+    assert first["parts_final"] == second["parts_final"]  # exact float equality
+    assert first["robots_final"] == second["robots_final"]
+    start = [[-30.0, 35.0 + 15.0 * i, -math.pi / 2] for i in range(3)]
+    assert first["parts_final"] != start  # the robots did push something
+
+
+def test_python_api_matches_a_short_cli_run(tmp_path: Path) -> None:
+    """``run_assembly`` and ``assembly-sim run`` are the same run, bit for bit."""
+    out = tmp_path / "c"
+    summary = finish(run_cli(out, "--quiet", "--steps", "300"), out)
+    run = run_assembly(PhysicsParams(), control_steps=300)
+    assert run.parts_final.tolist() == summary["parts_final"]
+
+
+@pytest.mark.slow
+def test_twenty_noisy_seeds_mostly_succeed() -> None:
+    """impulse_noise = 0.05 (5 % relative impulse error per robot and command)."""
+    ok = []
+    for seed in range(20):
+        run = run_assembly(PhysicsParams(impulse_noise=0.05), rng=np.random.default_rng(seed))
+        ok.append(run.score.success)
+    assert sum(ok) >= 18, ok

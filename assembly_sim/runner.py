@@ -113,8 +113,16 @@ def build_discrete(scenario: Scenario, rng: np.random.Generator) -> Setup:
     return extend(scenario, Setup(plant=plant, policy=policy, goals=goal, eps=eps))
 
 
+def build_physics(scenario: Scenario, rng: np.random.Generator) -> Setup:
+    """The pymunk assembly world of a ``physics`` scenario (pymunk is imported only here)."""
+    from .physics.engine import build_physics as build
+
+    return build(scenario, rng)
+
+
 BUILDERS: dict[str, Callable[[Scenario, np.random.Generator], Setup]] = {
     "discrete": build_discrete,
+    "physics": build_physics,
 }
 
 

@@ -24,6 +24,7 @@ __all__ = [
     "Formation",
     "Noise",
     "Obstacle",
+    "Physics",
     "Record",
     "Robots",
     "Scenario",
@@ -177,13 +178,46 @@ class Continuous:
     samples: int = bound(1000, min=2)
 
 
+_THESIS_PARTS = tuple((-30.0, 35.0 + 15.0 * i, -math.pi / 2) for i in range(3))
+
+
+@dataclass(frozen=True)
+class Physics:
+    """The ``physics`` engine: the pymunk assembly world of Appendix A.1.3.
+
+    See :class:`assembly_sim.physics.world.PhysicsParams` for what each number means and
+    why its default was chosen. ``wait_factor`` defaults to ``1 + robots.delta``.
+    ``goal_steps_per_control_step``: goal-trajectory steps per control step (2: one per
+    command, as the original). ``box`` = (x_min, y_min, x_max, y_max); ``parts`` = one
+    ``[x, y, angle]`` per diamond. ``spread_tol`` [length] and ``angle_tol_deg`` [deg] are
+    the hexagon's success thresholds.
+    """
+
+    friction: float = bound(1.0, gt=0.0)
+    robot_radius: float = bound(0.6, gt=0.0)
+    robot_density: float = bound(2.0, gt=0.0)
+    part_density: float = bound(0.2, gt=0.0)
+    contact_friction: float = bound(0.2, min=0.0)
+    dt: float = bound(1.0 / 60.0, gt=0.0)
+    iterations: int = bound(10, min=1)
+    translate_gain: float = bound(0.8, gt=0.0)
+    impulse_noise: float = bound(0.0, min=0.0)
+    wait_factor: float | None = bound(None, gt=0.0)
+    collision_slop: float = bound(0.01, min=0.0)
+    goal_steps_per_control_step: int = bound(2, min=1)
+    box: tuple[float, float, float, float] = (-40.0, 0.0, 40.0, 80.0)
+    parts: tuple[tuple[float, float, float], ...] = _THESIS_PARTS
+    spread_tol: float = bound(0.3, gt=0.0)
+    angle_tol_deg: float = bound(3.0, gt=0.0)
+
+
 @dataclass(frozen=True)
 class Scenario:
     """One experiment: which plant, which ensemble, which task, which policy."""
 
     name: str
     description: str = ""
-    engine: Literal["discrete", "continuous"] = "discrete"
+    engine: Literal["discrete", "continuous", "physics"] = "discrete"
     seed: int = bound(0, min=0)
     steps: int = bound(1000, min=1)
     robots: Robots = field(default_factory=Robots)
@@ -195,6 +229,7 @@ class Scenario:
     )
     record: Record = field(default_factory=Record)
     continuous: Continuous = field(default_factory=Continuous)
+    physics: Physics = field(default_factory=Physics)
     obstacles: tuple[Obstacle, ...] = ()
     avoidance: Avoidance = field(default_factory=Avoidance)
     calibration: Calibration = field(default_factory=Calibration)

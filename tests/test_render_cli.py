@@ -99,3 +99,27 @@ def test_no_matplotlib_without_video(scenario, tmp_path):
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           timeout=120)
     assert proc.returncode == 0, proc.stderr
+
+
+def test_ctrl_c_mid_render_leaves_no_video(tmp_path):
+    """A real SIGINT while frames are being encoded: exit 130 and nothing under the name."""
+    import signal
+    import time
+
+    summary, history = synthetic_physics_run(samples=3000)
+    run_dir = write_result(Result(summary, history), tmp_path / "big")
+    video = tmp_path / "big.mp4"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "assembly_sim", "render", str(run_dir), "--video", str(video)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    deadline = time.monotonic() + 60
+    while not list(tmp_path.glob(".big.mp4.*.part")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.3)  # some frames into the file
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err
+    assert not video.exists()
+    assert not list(tmp_path.glob(".big.mp4.*"))

@@ -10,7 +10,8 @@ History keys read (S pose samples, n robots, k parts):
   ``goal_y`` (S, n) [length, rad];
 - ``error_step``, ``mean_distance`` (E,) the error curve;
 - optional ``parts`` (S, k, 3) part ``[x, y, angle]`` (physics runs), ``time`` (S,)
-  simulated seconds and ``phase`` (S,) goal-plan phase index, shown in the label.
+  simulated seconds (or ``pose_time``, continuous runs) and ``phase`` (S,) goal-plan
+  phase index, shown in the label.
 
 Summary keys read: ``scenario``, ``engine``, ``steps``, optional ``obstacles``
 (a list of ``{"x", "y", "radius"}`` or ``[x, y, radius]``) and, for physics runs,
@@ -48,6 +49,7 @@ class RunView:
     """The arrays of one run that rendering needs, validated (see the module docstring)."""
 
     name: str
+    engine: str
     steps: int
     pose_step: np.ndarray
     x: np.ndarray
@@ -97,8 +99,11 @@ class RunView:
             if parts.ndim != 3 or parts.shape[0] != len(pose_step) or parts.shape[2] != 3:
                 raise ScenarioError(f"history 'parts' has shape {parts.shape}; expected (S, k, 3)")
         optional = {key: history.get(key) for key in ("time", "phase")}
+        if optional["time"] is None:  # the continuous engine's sample times
+            optional["time"] = history.get("pose_time")
         return cls(
             name=str(summary.get("scenario", "run")),
+            engine=str(summary.get("engine", "")),
             steps=int(summary.get("steps", pose_step[-1])),
             pose_step=pose_step,
             error_step=np.asarray(error_step if error_step is not None else [], dtype=float),

@@ -234,7 +234,8 @@ class Scene:
         err = np.where(view.error > 0, view.error, np.nan)
         panel.semilogy(view.error_step, err, color="#cccccc", linewidth=1.0)
         panel.set_xlim(0, max(float(view.error_step[-1]), 1.0))
-        panel.set_xlabel("control step", fontsize=9)
+        unit = "solver sample" if view.engine == "continuous" else "control step"
+        panel.set_xlabel(unit, fontsize=9)
         panel.set_ylabel("mean distance", fontsize=9)
         panel.tick_params(labelsize=8)
         (self.curve,) = panel.semilogy([], [], color="#1f77b4", linewidth=1.5)

@@ -97,7 +97,7 @@ def extend(scenario: Scenario, setup: Setup) -> Setup:
                 f" inside obstacles[{j}]; move the start formation"
             )
         a = scenario.avoidance
-        hook = ObstacleAvoidance(centres, radii, a.eta, a.q_star, a.law)
+        hook = ObstacleAvoidance(centres, radii + a.margin, a.eta, a.q_star, a.law)
         policy.translation_hooks = (*policy.translation_hooks, hook)
         monitor = ClearanceMonitor(centres, radii, setup.plant.poses())
         observers.append(monitor)

@@ -141,11 +141,14 @@ class Obstacle:
 class Avoidance:
     """Potential-field repulsion from ``obstacles`` (eq. 3.4-3.5): gain ``eta``, range
     ``q_star``; ``law`` = ``appendix`` (the MATLAB's ``eta cos(phi) (eta/D - eta/Q*)^2``)
-    or ``equation`` (eq. 3.4's ``eta/2 cos(phi) (1/D - 1/Q*)^2``)."""
+    or ``equation`` (eq. 3.4's ``eta/2 cos(phi) (1/D - 1/Q*)^2``). ``margin`` inflates
+    every obstacle by that much for the field only: the field's prediction is noise-free,
+    so under actuation noise a margin of a few noise deviations keeps robots outside."""
 
     eta: float = bound(20.0, gt=0.0)
     q_star: float = bound(30.0, gt=0.0)
     law: Literal["appendix", "equation"] = "appendix"
+    margin: float = bound(0.0, min=0.0)
 
 
 @dataclass(frozen=True)
@@ -233,7 +236,6 @@ class Scenario:
     obstacles: tuple[Obstacle, ...] = ()
     avoidance: Avoidance = field(default_factory=Avoidance)
     calibration: Calibration = field(default_factory=Calibration)
-
 
     def __post_init__(self) -> None:
         for key in ("start", "goal"):

@@ -100,3 +100,20 @@ def test_obstacle_keys_are_validated():
         loads('name = "x"\n[[obstacles]]\nx = 0\ny = 0\n', "o.toml")
     with pytest.raises(ScenarioError, match="avoidance.law"):
         loads('name = "x"\n[avoidance]\nlaw = "magic"\n', "o.toml")
+
+
+def test_margin_widens_the_field_but_not_the_clearance():
+    base = ("robots.count=40", "steps=300", *QUIET)
+    plain = run(load(OBSTACLES, base)).summary
+    wide = run(load(OBSTACLES, (*base, "avoidance.margin=5"))).summary
+    assert wide["robots_final"] != plain["robots_final"]
+    assert wide["min_obstacle_clearance"] > plain["min_obstacle_clearance"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [1, 7])
+def test_bundled_noisy_scenario_keeps_every_robot_outside(seed):
+    """Seeds 1 and 7 dipped 0.3 units inside before the scenario got avoidance.margin = 2."""
+    s = run(load(OBSTACLES, (f"seed={seed}",))).summary
+    assert s["min_obstacle_clearance"] > 0.0
+    assert s["final_error"] < 0.01 * s["initial_error"]

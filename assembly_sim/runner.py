@@ -21,8 +21,12 @@ from .kinematic import KinematicEnsemble, OdometryNoise
 from .plant import Plant
 from .policy import EnsemblePolicy, Observation
 from .scenario import Robots, Scenario
+from .schema import ScenarioError
 
-__all__ = ["Goals", "Result", "Setup", "epsilons", "run", "run_commands", "sample_steps"]
+__all__ = [
+    "Goals", "Result", "Setup", "Trace", "epsilons", "run", "run_commands", "run_setup",
+    "sample_steps", "summarize",
+]
 
 Progress = Callable[[int], None]
 Poses = tuple[np.ndarray, np.ndarray, np.ndarray]
@@ -102,6 +106,17 @@ def build_discrete(scenario: Scenario, rng: np.random.Generator) -> Setup:
     noise = OdometryNoise(**vars(scenario.noise))
     plant = KinematicEnsemble(start[:, 0], start[:, 1], theta, eps, noise, rng)
     c = scenario.control
+    if c.horizon:
+        from .least_squares import OpenLoopPolicy
+
+        if scenario.steps < c.horizon:
+            raise ScenarioError(
+                f"steps = {scenario.steps} is shorter than control.horizon = {c.horizon}; "
+                "the open-loop sequence would be cut"
+            )
+        ols = OpenLoopPolicy(eps, c.horizon, c.turn)
+        return Setup(plant=plant, policy=ols, goals=goal, eps=eps,  # type: ignore[arg-type]
+                     report=ols.report)
     policy = EnsemblePolicy(
         eps,
         turn=c.turn,
@@ -199,10 +214,40 @@ def _rows(*columns: np.ndarray) -> list[list[float]]:
     return np.stack(columns, axis=-1).tolist()
 
 
-def run(scenario: Scenario, *, progress: Progress | None = None) -> Result:
-    """Run ``scenario`` to the end; deterministic for a given scenario and seed."""
-    began = time.perf_counter()
-    rng = np.random.default_rng(scenario.seed)
+@dataclass
+class Trace:
+    """What any engine's loop leaves behind, for :func:`summarize`.
+
+    ``history`` holds at least ``error_step``, ``mean_distance``,
+    ``mean_squared_distance`` and ``lyapunov`` (and ``error_time`` for engines in
+    continuous time); ``x``, ``y``, ``theta`` (n,) are the final poses, ``goal`` (n, 2)
+    the final goals, ``steps`` the last entry of ``error_step``.
+    """
+
+    history: dict[str, np.ndarray]
+    x: np.ndarray
+    y: np.ndarray
+    theta: np.ndarray
+    goal: np.ndarray
+    eps: np.ndarray
+    steps: int
+    report: dict[str, Any] = field(default_factory=dict)
+
+
+def _continuous(scenario: Scenario, rng: np.random.Generator) -> Trace:
+    from .continuous import continuous_trace  # scipy is imported only here
+
+    return continuous_trace(scenario, rng)
+
+
+#: Engines that run their own loop instead of executing commands one by one.
+LOOPS: dict[str, Callable[[Scenario, np.random.Generator], Trace]] = {
+    "continuous": _continuous,
+}
+
+
+def run_setup(scenario: Scenario, rng: np.random.Generator, progress: Progress | None) -> Trace:
+    """Build the scenario's plant and policy and drive them command by command."""
     setup = BUILDERS[scenario.engine](scenario, rng)
     history = run_commands(
         setup,
@@ -213,26 +258,48 @@ def run(scenario: Scenario, *, progress: Progress | None = None) -> Result:
     )
     x, y, theta = setup.plant.poses()
     goal = setup.goals.at(scenario.steps, (x, y, theta))
+    return Trace(history, x, y, theta, goal, setup.eps, scenario.steps, setup.report())
+
+
+def summarize(scenario: Scenario, trace: Trace) -> dict[str, Any]:
+    """The JSON-ready summary of a finished run (without timing and version)."""
+    history = trace.history
+    error = {
+        "step": history["error_step"].tolist(),
+        "mean_distance": history["mean_distance"].tolist(),
+        "mean_squared_distance": history["mean_squared_distance"].tolist(),
+        "lyapunov": history["lyapunov"].tolist(),
+    }
+    if "error_time" in history:
+        error["time"] = history["error_time"].tolist()
     summary: dict[str, Any] = {
         "scenario": scenario.name,
         "engine": scenario.engine,
         "seed": scenario.seed,
-        "robots": int(np.shape(x)[-1]),
-        "steps": scenario.steps,
+        "robots": int(np.shape(trace.x)[-1]),
+        "steps": trace.steps,
         "initial_error": float(history["mean_distance"][0]),
         "final_error": float(history["mean_distance"][-1]),
-        "error": {
-            "step": history["error_step"].tolist(),
-            "mean_distance": history["mean_distance"].tolist(),
-            "mean_squared_distance": history["mean_squared_distance"].tolist(),
-            "lyapunov": history["lyapunov"].tolist(),
-        },
-        "epsilon": setup.eps.tolist(),
-        "robots_final": _rows(x, y, theta),
-        "goals_final": goal.tolist(),
+        "error": error,
+        "epsilon": trace.eps.tolist(),
+        "robots_final": _rows(trace.x, trace.y, trace.theta),
+        "goals_final": np.asarray(trace.goal).tolist(),
         "parts_final": [],
     }
-    summary.update(setup.report())
+    summary.update(trace.report)
+    return summary
+
+
+def run(scenario: Scenario, *, progress: Progress | None = None) -> Result:
+    """Run ``scenario`` to the end; deterministic for a given scenario and seed."""
+    began = time.perf_counter()
+    rng = np.random.default_rng(scenario.seed)
+    if scenario.engine in LOOPS:
+        trace = LOOPS[scenario.engine](scenario, rng)
+    else:
+        trace = run_setup(scenario, rng, progress)
+    summary = summarize(scenario, trace)
+    history = trace.history
     summary["wall_seconds"] = round(time.perf_counter() - began, 3)
     summary["version"] = __version__
     return Result(summary=summary, history=history)

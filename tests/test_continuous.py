@@ -14,7 +14,7 @@ from assembly_sim.continuous import ensemble_rhs, log_times, turn_rate
 from .conftest import SCENARIOS
 
 THESIS = SCENARIOS / "thesis"
-SMALL = ("robots.count=60", "continuous.t_end=300", "continuous.samples=200")
+SMALL = ("robots.count=40", "continuous.t_end=200", "continuous.samples=100")
 
 
 def _run(name: str, *extra: str) -> dict:
@@ -27,8 +27,8 @@ def test_lyapunov_never_increases_and_error_falls(name):
     v = np.array(s["error"]["lyapunov"])
     assert np.all(np.diff(v) <= 1e-9 * v[:-1])
     assert s["final_error"] < 0.05 * s["initial_error"]
-    assert s["error"]["time"][0] == 0.0 and s["error"]["time"][-1] == pytest.approx(300.0)
-    assert s["engine"] == "continuous" and s["robots"] == 60
+    assert s["error"]["time"][0] == 0.0 and s["error"]["time"][-1] == pytest.approx(200.0)
+    assert s["engine"] == "continuous" and s["robots"] == 40
 
 
 def test_weighted_feedback_decreases_its_own_lyapunov_function():
@@ -36,7 +36,7 @@ def test_weighted_feedback_decreases_its_own_lyapunov_function():
     scenario = load(THESIS / "point_to_point.toml", SMALL + ("control.inverse_epsilon=true",
                                                              "record.poses_every=1"))
     h = run(scenario).history
-    eps = np.linspace(0.5, 1.5, 60)
+    eps = np.linspace(0.5, 1.5, 40)
     vw = ((h["x"] ** 2 + h["y"] ** 2) / (2 * eps**2)).mean(axis=1)
     assert np.all(np.diff(vw) <= 1e-9 * vw[:-1])
 

@@ -111,38 +111,46 @@ def experiments(sizes: Sizes) -> list[Experiment]:
     return runs
 
 
-def _run_one(exp: Experiment) -> Result:
+def _run_one(exp: Experiment) -> Result | str:
+    """The run's result, or a one-line reason it failed (the report lists failures)."""
     from . import load, run
 
-    return run(load(exp.path, exp.overrides))
+    try:
+        return run(load(exp.path, exp.overrides))
+    except Exception as err:  # one broken scenario must not sink the report
+        return f"{type(err).__name__}: {err}".splitlines()[0]
 
 
 def run_experiments(
     exps: list[Experiment], jobs: int = 1, progress: Callable[[str], None] | None = None
-) -> dict[str, Result]:
-    """Run ``exps`` (in ``jobs`` processes when > 1); results keyed by ``Experiment.key``.
+) -> tuple[dict[str, Result], dict[str, str]]:
+    """Run ``exps`` (in ``jobs`` processes when > 1).
 
-    Each run is deterministic from its own scenario seed, so the pool changes nothing but
-    the wall time.
+    Returns the results and the failures (reason per key), both keyed by
+    ``Experiment.key``. Each run is deterministic from its own scenario seed, so the pool
+    changes nothing but the wall time.
     """
-    results: dict[str, Result] = {}
+    outcomes: dict[str, Result | str] = {}
     if jobs <= 1:
         for exp in exps:
-            results[exp.key] = _run_one(exp)
+            outcomes[exp.key] = _run_one(exp)
             if progress:
                 progress(exp.key)
-        return results
-    import multiprocessing
+    else:
+        import multiprocessing
 
-    # The long continuous runs first, so they do not end up last in the queue.
-    order = sorted(exps, key=lambda e: not e.key.startswith(("fig3_1", "fig3_2", "fig3_4")))
-    with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures = {exp.key: pool.submit(_run_one, exp) for exp in order}
-        for key, future in futures.items():
-            results[key] = future.result()
-            if progress:
-                progress(key)
-    return {exp.key: results[exp.key] for exp in exps}
+        # The long continuous runs first, so they do not end up last in the queue.
+        order = sorted(exps, key=lambda e: not e.key.startswith(("fig3_1", "fig3_2", "fig3_4")))
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(jobs, mp_context=ctx) as pool:
+            futures = {exp.key: pool.submit(_run_one, exp) for exp in order}
+            for key, future in futures.items():
+                outcomes[key] = future.result()
+                if progress:
+                    progress(key)
+    results = {e.key: outcomes[e.key] for e in exps if isinstance(outcomes[e.key], Result)}
+    failed = {e.key: outcomes[e.key] for e in exps if isinstance(outcomes[e.key], str)}
+    return results, failed  # type: ignore[return-value]
 
 
 def _markdown(rows: list[dict[str, Any]], meta: dict[str, Any]) -> str:
@@ -164,7 +172,11 @@ def _markdown(rows: list[dict[str, Any]], meta: dict[str, Any]) -> str:
         lines.append(f"| {r['figure']} | {r['claim']} | {r['measured']} | "
                      f"{mark[r['reproduced']]} |")
     agree = sum(r["reproduced"] is True for r in rows)
-    lines += ["", f"{agree} of {len(rows)} claims reproduced.", "",
+    lines += ["", f"{agree} of {len(rows)} claims reproduced.", ""]
+    if meta["failed_runs"]:
+        lines += ["Runs that failed (their claims are marked 'not run'):", ""]
+        lines += [f"- `{key}`: {why}" for key, why in meta["failed_runs"].items()]
+    lines += ["",
               "Figures: " + ", ".join(f"[{f}]({f})" for f in meta["figures"]), ""]
     return "\n".join(lines)
 
@@ -185,15 +197,15 @@ def reproduce(
     jobs = jobs if jobs is not None else min(4, os.cpu_count() or 1)
     sizes = Sizes.pick(quick)
     exps = experiments(sizes)
-    results = run_experiments(exps, jobs, progress)
-    rows = claims(results, sizes)
+    results, failed = run_experiments(exps, jobs, progress)
+    rows = claims(results, sizes, failed)
     drawn: list[str] = []
     if figures:
         from .reproduce_plots import draw_all
 
         drawn = draw_all(results, sizes, out)
     meta = {"quick": quick, "jobs": jobs, "runs": len(exps), "figures": drawn,
-            "wall_seconds": round(time.perf_counter() - began, 1)}
+            "failed_runs": failed, "wall_seconds": round(time.perf_counter() - began, 1)}
     report = {
         **meta,
         "sizes": asdict(sizes),
@@ -201,7 +213,7 @@ def reproduce(
         "runs_detail": {
             e.key: {"scenario": e.scenario, "overrides": list(e.overrides),
                     "wall_seconds": results[e.key].summary["wall_seconds"]}
-            for e in exps
+            for e in exps if e.key in results
         },
     }
     (out / "report.json").write_text(json.dumps(report, indent=1) + "\n", encoding="utf-8")

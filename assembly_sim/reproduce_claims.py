@@ -209,9 +209,25 @@ def _part_b(res: dict[str, Result]) -> list[Row]:
     return rows
 
 
-def claims(res: dict[str, Result], sizes: Any) -> list[Row]:
-    """Every claim row, in figure order."""
+#: (figure, what the group checks) for the row that stands in when a group's runs failed
+_GROUPS = (
+    ("2.1", "least-squares claims", lambda r, n1, n2: _least_squares(r)),
+    ("3.1", "point-to-point claims", lambda r, n1, n2: _continuous(r, "fig3_1", n1, n2)),
+    ("3.2", "circle-to-point claims", lambda r, n1, n2: _continuous(r, "fig3_2", n1, n2)),
+    ("3.4", "unidirectional claims", lambda r, n1, n2: _unidirectional(r, n1)),
+    ("3.5-3.9", "discrete noise and 1/eps claims", lambda r, n1, n2: _noise(r)),
+    ("3.10-3.11", "obstacle and tracking claims", lambda r, n1, n2: _part_b(r)),
+)
+
+
+def claims(res: dict[str, Result], sizes: Any, failed: dict[str, str] | None = None) -> list[Row]:
+    """Every claim row, in figure order; a group whose runs failed gets one 'not run' row."""
     n1, n2 = sizes.continuous_n
-    return (_least_squares(res) + _continuous(res, "fig3_1", n1, n2)
-            + _continuous(res, "fig3_2", n1, n2) + _unidirectional(res, n1)
-            + _noise(res) + _part_b(res))
+    rows: list[Row] = []
+    for figure, what, group in _GROUPS:
+        try:
+            rows += group(res, n1, n2)
+        except KeyError as missing:
+            why = (failed or {}).get(missing.args[0], "no result")
+            rows.append(_row(figure, what, f"run {missing.args[0]} failed: {why}", None))
+    return rows

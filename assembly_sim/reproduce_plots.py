@@ -186,20 +186,25 @@ def draw_all(res: dict[str, Result], sizes: Any, out: Path) -> list[str]:
     from .reproduce import ALPHA1_LEVELS, FIG38_OTHER_ALPHAS, NOISE_LEVELS
 
     drawn: list[str] = []
-    _fig2_1(res, out, drawn)
-    _continuous_fig(res, "fig3_1", sizes, out, drawn)
-    _continuous_fig(res, "fig3_2", sizes, out, drawn)
-    _fig3_4(res, sizes, out, drawn)
-    _fig3_5(res, out, drawn)
-    _sweep(res, "fig3_6", NOISE_LEVELS, "Different wheel sizes at various noise levels",
-           "alpha", out, drawn)
-    _sweep(res, "fig3_7", NOISE_LEVELS, "Identical robots at various noise levels", "alpha",
-           out, drawn)
-    _sweep(res, "fig3_8", ALPHA1_LEVELS, f"Vary alpha1, alpha2 = alpha3 = alpha4 = "
-           f"{FIG38_OTHER_ALPHAS:g}, identical robots", "alpha1", out, drawn)
-    _fig3_9(res, out, drawn)
-    if "fig3_10" in res:
-        _fig3_10(res, out, drawn)
-    if "fig3_11" in res:
-        _fig3_11(res, out, drawn)
+    figures = [
+        lambda: _fig2_1(res, out, drawn),
+        lambda: _continuous_fig(res, "fig3_1", sizes, out, drawn),
+        lambda: _continuous_fig(res, "fig3_2", sizes, out, drawn),
+        lambda: _fig3_4(res, sizes, out, drawn),
+        lambda: _fig3_5(res, out, drawn),
+        lambda: _sweep(res, "fig3_6", NOISE_LEVELS, "Different wheel sizes at various noise "
+                       "levels", "alpha", out, drawn),
+        lambda: _sweep(res, "fig3_7", NOISE_LEVELS, "Identical robots at various noise levels",
+                       "alpha", out, drawn),
+        lambda: _sweep(res, "fig3_8", ALPHA1_LEVELS, f"Vary alpha1, alpha2 = alpha3 = alpha4 = "
+                       f"{FIG38_OTHER_ALPHAS:g}, identical robots", "alpha1", out, drawn),
+        lambda: _fig3_9(res, out, drawn),
+        lambda: _fig3_10(res, out, drawn),
+        lambda: _fig3_11(res, out, drawn),
+    ]
+    for draw in figures:
+        try:
+            draw()
+        except KeyError:  # a run this figure needs is missing (failed, or no scenario)
+            _pyplot().close("all")
     return drawn

@@ -20,7 +20,7 @@ def hexagon(centre=(3.0, 50.0), phi: float = 0.0) -> np.ndarray:
     rows = []
     for k in range(3):
         a = phi + 2.0 * math.pi * k / 3.0
-        # the part's (0, -h) corner... centre of part = meeting point + h (-sin a, cos a)
+        # the part-frame corner (0, -h) sits on the meeting point
         rows.append([centre[0] - H * math.sin(a), centre[1] + H * math.cos(a), a])
     return np.array(rows)
 
@@ -37,8 +37,7 @@ def test_ideal_hexagon_scores_zero(phi: float) -> None:
 def test_part_order_and_half_turns_do_not_matter() -> None:
     poses = hexagon(phi=0.7)
     flipped = poses[[2, 0, 1]].copy()
-    flipped[1, 2] += math.pi  # a diamond turned by 180 degrees is the same shape...
-    flipped[1, :2] = flipped[1, :2]  # ...but now its other 120-degree corner meets
+    flipped[1, 2] += math.pi  # same shape, but now its other 120-degree corner meets
     score = assembly_score(flipped)
     assert score.orientation_error_deg == pytest.approx(0.0, abs=1e-9)
     assert score.corner_spread == pytest.approx(0.0, abs=1e-9)

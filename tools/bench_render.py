@@ -1,6 +1,6 @@
 """Benchmark the renderer against the naive way, on the same frames, in one process.
 
-    .venv/bin/python tools/bench_render.py [--frames 150] [--size 640x640] [--run DIR]
+    .venv/bin/python tools/bench_render.py [--frames 300] [--size 640x640] [--run DIR]
 
 Run data: the bundled hexagon assembly run (``scenarios/assembly_hexagon.toml`` run
 through the library with poses recorded at the video stride) when that scenario and the
@@ -89,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
     from assembly_sim.render import parse_size, render_video
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--frames", type=int, default=150, help="about this many frames (150)")
+    ap.add_argument("--frames", type=int, default=300, help="about this many frames (300)")
     ap.add_argument("--size", default="640x640", help="frame size (640x640)")
     ap.add_argument("--fps", type=float, default=30.0)
     ap.add_argument("--run", metavar="DIR", help="use this saved run instead (e.g. a hexagon "

@@ -7,10 +7,11 @@ built from the same control laws as the discrete policy (``control.ensemble_feed
 (adaptive Dormand-Prince RK45, MATLAB's ``ode45``) and samples the errors on a
 logarithmic time grid.
 
-Cost (measured on one core): with u2 = cos(sqrt(t)) and rtol = atol = 1e-7 the solver
-takes about six right-hand-side evaluations per ~0.1 time unit, nearly independent of n up
-to a few thousand robots, so a run costs roughly 1 s per 1000 time units: ~90 s for the
-thesis' t_end = 1e5 at n = 1000. scipy is imported only when a run starts.
+Cost (measured): with u2 = cos(sqrt(t)) and rtol = atol = 1e-7 the step size is set by
+the turning, not by n, so the thesis' point_to_point run (n = 1000, t_end = 1e5) needs
+~367 000 right-hand-side evaluations: ~60 s of CPU (120 s wall on a shared 2-core
+machine). The cost grows linearly with t_end and only slowly with n. scipy is imported
+only when a run starts.
 """
 
 from __future__ import annotations
@@ -168,6 +169,15 @@ def continuous_trace(scenario: Scenario, rng: np.random.Generator) -> Trace:
         raise ScenarioError("engine 'continuous' has no noise model; set every noise.alpha* = 0")
     if scenario.control.horizon:
         raise ScenarioError("control.horizon (least squares) needs engine = 'discrete'")
+    if scenario.goal.shape in ("trajectory", "mean"):
+        raise ScenarioError(f"goal.shape = {scenario.goal.shape!r} needs engine = 'discrete'; "
+                            "the continuous engine steers to fixed goals")
+    for key, used in (("obstacles", bool(getattr(scenario, "obstacles", ()))),
+                      ("calibration.enabled", getattr(scenario, "calibration", None) is not None
+                       and scenario.calibration.enabled),
+                      ("robots.turning_radius", getattr(scenario.robots, "turning_radius", 0))):
+        if used:
+            raise ScenarioError(f"{key} is not supported by engine 'continuous'; use 'discrete'")
     n = scenario.robots.count
     start = formation_points(scenario.start, n)
     theta = formation_headings(scenario.start, start, rng)

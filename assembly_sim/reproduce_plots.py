@@ -29,7 +29,8 @@ def _pyplot():
 def _error(r: Result, key: str = "mean_squared_distance") -> tuple[np.ndarray, np.ndarray]:
     e = r.summary["error"]
     x = e["time"] if "time" in e else e["step"]
-    return np.asarray(x, dtype=float), np.maximum(np.asarray(e[key], dtype=float), 1e-300)
+    values = np.asarray(e[key], dtype=float)
+    return np.asarray(x, dtype=float), np.where(values > 0, values, np.nan)  # log axes
 
 
 def _save(fig: Any, out: Path, name: str, drawn: list[str]) -> None:
@@ -61,7 +62,7 @@ def _fig2_1(res: dict[str, Result], out: Path, drawn: list[str]) -> None:
                          f"{r.summary['condition_number']:.2g}")
         row[0].set_xlabel("step")
         u = np.abs(r.history["u"])
-        row[1].semilogy(np.arange(1, len(u) + 1), np.maximum(u, 1e-300), "b")
+        row[1].semilogy(np.arange(1, len(u) + 1), np.where(u > 0, u, np.nan), "b")
         row[1].set_title(f"|u(k)|, sum = {r.summary['control_effort']:.3g}")
         row[1].set_xlabel("step")
     _save(fig, out, "fig2_1.png", drawn)

@@ -103,3 +103,9 @@ def test_full_size_point_to_point_n1000_matches_n2000():
     b = run(load(THESIS / "point_to_point.toml", full + ("robots.count=2000",))).summary
     ea, eb = np.array(a["error"]["mean_distance"]), np.array(b["error"]["mean_distance"])
     assert np.max(np.abs(np.log10(ea[1:] / eb[1:]))) < 0.1
+
+
+def test_discrete_only_keys_are_rejected():
+    with pytest.raises(ScenarioError, match="obstacles"):
+        run(load(THESIS / "point_to_point.toml",
+                 SMALL + ("obstacles=[{x = 5.0, y = 5.0, radius = 1.0}]",)))

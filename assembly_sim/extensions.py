@@ -101,7 +101,10 @@ def extend(scenario: Scenario, setup: Setup) -> Setup:
         policy.translation_hooks = (*policy.translation_hooks, hook)
         monitor = ClearanceMonitor(centres, radii, setup.plant.poses())
         observers.append(monitor)
-        reports.append(lambda: {"min_obstacle_clearance": monitor.minimum})
+        reports.append(lambda: {
+            "min_obstacle_clearance": monitor.minimum,
+            "obstacles": [{"x": o.x, "y": o.y, "radius": o.radius} for o in scenario.obstacles],
+        })
 
     setup.report = lambda: {k: v for report in reports for k, v in report().items()}
     if snapshots:

@@ -18,7 +18,17 @@ import numpy as np
 from .runner import Result
 from .schema import ScenarioError
 
-__all__ = ["atomic_path", "read_history", "read_summary", "write_result"]
+__all__ = ["atomic_path", "read_history", "read_summary", "shareable", "write_result"]
+
+
+def shareable(path: Path) -> None:
+    """Give a finished temporary file or folder the usual permissions (umask applied).
+
+    Temporary names are created private (0600 / 0700); results are meant to be shared.
+    """
+    mask = os.umask(0)
+    os.umask(mask)
+    os.chmod(path, (0o777 if Path(path).is_dir() else 0o666) & ~mask)
 
 
 @contextmanager
@@ -31,6 +41,7 @@ def atomic_path(target: Path, suffix: str = ""):
     tmp_path = Path(tmp)
     try:
         yield tmp_path
+        shareable(tmp_path)
         os.replace(tmp_path, target)
     finally:
         tmp_path.unlink(missing_ok=True)

@@ -117,3 +117,9 @@ def test_bundled_noisy_scenario_keeps_every_robot_outside(seed):
     s = run(load(OBSTACLES, (f"seed={seed}",))).summary
     assert s["min_obstacle_clearance"] > 0.0
     assert s["final_error"] < 0.01 * s["initial_error"]
+
+
+def test_summary_lists_the_obstacles_for_renderers():
+    s = run(load(OBSTACLES, ("robots.count=10", "steps=2", *QUIET))).summary
+    assert s["obstacles"] == [{"x": 75.0, "y": 120.0, "radius": 50.0},
+                              {"x": 325.0, "y": 120.0, "radius": 50.0}]

@@ -130,7 +130,6 @@ def render_still(
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(path, ".png") as tmp:
         imsave(tmp, pixels, format="png")
-        shareable(tmp)
     return path
 
 

@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import Literal
 
 from ..schema import ScenarioError
+from ..storage import shareable
 
 __all__ = [
     "FrameWriter",
@@ -94,16 +95,6 @@ def parse_size(text: str) -> tuple[int, int]:
             f"--size {text}: expected WIDTHxHEIGHT with even numbers in 64..4096, e.g. 640x640"
         )
     return size
-
-
-def shareable(path: Path) -> None:
-    """Give a finished temporary file or folder the usual permissions (umask applied).
-
-    Temporary names are created private (0600 / 0700); a video is meant to be shared.
-    """
-    mask = os.umask(0)
-    os.umask(mask)
-    os.chmod(path, (0o777 if Path(path).is_dir() else 0o666) & ~mask)
 
 
 @contextmanager

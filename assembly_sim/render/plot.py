@@ -12,7 +12,6 @@ from matplotlib.figure import Figure
 
 from ..schema import ScenarioError
 from ..storage import atomic_path
-from .output import shareable
 
 __all__ = ["plot_errors"]
 
@@ -62,5 +61,4 @@ def plot_errors(
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(path, ".png") as tmp:
         fig.savefig(tmp, format="png")
-        shareable(tmp)
     return path

@@ -196,9 +196,9 @@ class Physics:
     the hexagon's success thresholds.
     """
 
-    friction: float = bound(1.0, gt=0.0)
+    friction: float = bound(1.5, gt=0.0)
     robot_radius: float = bound(0.6, gt=0.0)
-    robot_density: float = bound(2.0, gt=0.0)
+    robot_density: float = bound(3.0, gt=0.0)
     part_density: float = bound(0.2, gt=0.0)
     contact_friction: float = bound(0.2, min=0.0)
     dt: float = bound(1.0 / 60.0, gt=0.0)

@@ -40,16 +40,18 @@ class PhysicsParams:
     ----------
     friction : FRICTION, the top-down friction force [mass length / s^2] *and* torque
         [mass length^2 / s^2] of every dynamic body (the same number for both, as the
-        original sets ``maxForce = maxTorque = FRICTION``). With the masses fixed it only
-        sets the time scale, i.e. how many physics steps a command lasts: 1.0 makes a
-        robot's quarter turn last ``sqrt(pi I / friction)`` = 1.13 s = 68 steps at 60 Hz
-        (discretisation error ~1.5 %), and a whole demo run ~550k steps.
+        original sets ``maxForce = maxTorque = FRICTION``). A free body's motion depends
+        only on ``friction / mass``, so with the densities fixed it sets the time scale:
+        1.5 makes a robot's quarter turn last ``sqrt(pi I / friction)`` = 1.13 s = 68
+        steps at 60 Hz (discretisation error ~1.5 %), and a whole demo run ~530k steps.
     robot_radius : disc radius [length]. Robots start 2 apart, so it must be < 1. 0.6
-        was tuned: 0.4 and 0.5 (with the lighter robots) let the weak robots 0 and 1 slip
-        past the bottom diamond in phase 4; 0.8 loses a diamond altogether.
-    robot_density : robot mass per area [mass / length^2]; 2.0 gives m = 2.26 (0.39 of
-        a diamond's 5.77) and I = m r^2 / 2 = 0.41. Tuned: density 1 (m = 0.79 at r = 0.5)
-        pushes the diamonds too weakly, the robots lag and the hexagon does not close.
+        was tuned: 0.4 and 0.5 let the weak robots 0 and 1 slip past the bottom diamond
+        in phase 4; 0.8 knocks diamonds over while the robots line up in phase 2.
+    robot_density : robot mass per area [mass / length^2]; 3.0 gives m = 3.39 (0.59 of
+        a diamond's 5.77) and I = m r^2 / 2 = 0.61. Tuned over 20 noisy seeds: light
+        robots (density 1 at r = 0.5) push the diamonds too weakly, the robots lag and
+        the hexagon does not close; density 2 (friction 1) closed 19 of 20, 3 all 20,
+        4 (friction 2) all 20 but with corner spreads up to 0.27.
     part_density : diamond mass per area (the original's 0.2; a diamond weighs 5.77).
     contact_friction : Coulomb friction coefficient of a robot-part or part-part contact
         (Box2D's default 0.2). pymunk multiplies the two shapes' coefficients, so each
@@ -67,9 +69,9 @@ class PhysicsParams:
         diamonds interpenetrate by a third of the assembly tolerance, so it is smaller.
     """
 
-    friction: float = 1.0
+    friction: float = 1.5
     robot_radius: float = 0.6
-    robot_density: float = 2.0
+    robot_density: float = 3.0
     part_density: float = 0.2
     contact_friction: float = 0.2
     dt: float = 1.0 / 60.0

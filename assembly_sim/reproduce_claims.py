@@ -176,9 +176,18 @@ def _noise(res: dict[str, Result]) -> list[Row]:
                      f"tail error alpha1 = 2 / alpha1 = 1: {ratio:.2f}",
                      abs(math.log10(ratio)) < math.log10(2), ratio=ratio))
     w, u = _err(res["fig3_9/1/eps"]), _err(res["fig3_9/uniform"])
+    steps = np.asarray(res["fig3_9/1/eps"].summary["error"]["step"])
+
+    def first(e: np.ndarray, fraction: float) -> float:
+        hit = np.nonzero(e <= fraction * e[0])[0]
+        return float(steps[hit[0]]) if len(hit) else math.inf
+
+    early = (first(w, 1e-3), first(u, 1e-3))
     rows.append(_row("3.9", "weighting by 1/eps improves convergence",
-                     f"final error {_g(w[-1])} (1/eps) vs {_g(u[-1])} (uniform)",
-                     w[-1] < u[-1], final_weighted=w[-1], final_uniform=u[-1]))
+                     f"final error {_g(w[-1])} (1/eps) vs {_g(u[-1])} (uniform); error "
+                     f"below 1e-3 of its start at step {_g(early[0])} vs {_g(early[1])}",
+                     w[-1] < u[-1], final_weighted=w[-1], final_uniform=u[-1],
+                     step_1e3_weighted=early[0], step_1e3_uniform=early[1]))
     return rows
 
 
@@ -201,6 +210,8 @@ def _part_b(res: dict[str, Result]) -> list[Row]:
         level = float(np.median(v[len(v) // 2:]))
         rows.append(_row("3.11", "RMSLAB tracking: the Lyapunov function stabilizes around 0.37",
                          f"median V over the second half: {_g(level)} "
+                         f"(V scales with the letters' size and speed, which the thesis "
+                         f"does not print) "
                          f"(range {_g(np.min(v[len(v) // 2:]))} .. {_g(np.max(v[len(v) // 2:]))})",
                          0.37 / 1.5 <= level <= 0.37 * 1.5, median_v=level))
     else:

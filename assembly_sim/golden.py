@@ -6,8 +6,8 @@ poses and the assembly metric, plus one set of tolerances for the whole file::
     {
       "format": "assembly_sim.golden/1",
       "scenario": "assembly_hexagon",
-      "tolerance": {"part_position": 0.05, "part_angle_deg": 0.5,
-                    "robot_position": 0.5, "robot_angle_deg": 10.0},
+      "tolerance": {"part_position": 0.25, "part_angle_deg": 2.5,
+                    "robot_position": 1.5, "robot_angle_deg": null},
       "runs": [{"seed": 0, "set": [], "part_symmetry": 2,
                 "parts": [[x, y, angle_rad], ...], "robots": [[x, y, theta_rad], ...],
                 "assembly": {"corner_spread": ..., "orientation_error_deg": ...,
@@ -54,12 +54,18 @@ FORMAT = "assembly_sim.golden/1"
 
 @dataclass(frozen=True)
 class Tolerance:
-    """Largest accepted differences; see the README for how they were chosen."""
+    """Largest accepted differences; ``None`` (JSON ``null``) leaves a quantity unchecked.
 
-    part_position: float = 0.05
-    part_angle_deg: float = 0.5
-    robot_position: float = 0.5
-    robot_angle_deg: float = 10.0
+    The defaults come from ``tools/golden_spread.py`` on the hexagon assembly (README):
+    contact physics is chaotic, so a last-bit change of one input moves the parts by up to
+    0.09 units and 0.9 degrees, the robots by 0.6 units, and turns robot headings by up to
+    110 degrees; the tolerances sit about 3x above that, and robot headings are unchecked.
+    """
+
+    part_position: float | None = 0.25
+    part_angle_deg: float | None = 2.5
+    robot_position: float | None = 1.5
+    robot_angle_deg: float | None = None
 
 
 @dataclass(frozen=True)
@@ -153,14 +159,17 @@ def compare(golden: GoldenRun, got: GoldenRun, tol: Tolerance) -> list[Deviation
     )
     for name, want, have, pos_tol, ang_tol, sym in groups:
         for i, (w, h) in enumerate(zip(want, have, strict=True)):
-            for axis, q in ((0, "x"), (1, "y")):
-                rows.append(Deviation(f"{name} {i}", q, w[axis], h[axis],
-                                      abs(h[axis] - w[axis]), pos_tol))
-            rows.append(Deviation(f"{name} {i}", "angle [deg]", math.degrees(w[2]),
-                                  math.degrees(h[2]), _angle_diff_deg(h[2], w[2], sym), ang_tol))
+            if pos_tol is not None:
+                for axis, q in ((0, "x"), (1, "y")):
+                    rows.append(Deviation(f"{name} {i}", q, w[axis], h[axis],
+                                          abs(h[axis] - w[axis]), pos_tol))
+            if ang_tol is not None:
+                rows.append(Deviation(f"{name} {i}", "angle [deg]", math.degrees(w[2]),
+                                      math.degrees(h[2]), _angle_diff_deg(h[2], w[2], sym),
+                                      ang_tol))
     metric_tol = {"corner_spread": tol.part_position, "orientation_error_deg": tol.part_angle_deg}
     for key, value in golden.assembly.items():
-        if key not in got.assembly:
+        if key not in got.assembly or (key != "success" and metric_tol[key] is None):
             continue
         if key == "success":
             rows.append(Deviation("assembly", key, bool(value), bool(got.assembly[key]), 0.0, 0.0))
@@ -206,12 +215,14 @@ def read_golden(path: str | Path) -> tuple[str, Tolerance, list[GoldenRun]]:
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise _fail(path, f"format: expected {FORMAT!r}")
     try:
-        tol = Tolerance(**{k: float(v) for k, v in data.get("tolerance", {}).items()})
+        tol = Tolerance(**{k: None if v is None else float(v)
+                           for k, v in data.get("tolerance", {}).items()})
     except (TypeError, ValueError) as err:
         allowed = ", ".join(Tolerance.__dataclass_fields__)
-        raise _fail(path, f"tolerance: expected numbers for {allowed} ({err})") from None
-    if any(v < 0 for v in asdict(tol).values()):
-        raise _fail(path, "tolerance: values must be >= 0")
+        raise _fail(path, f"tolerance: expected numbers or null for {allowed} ({err})") \
+            from None
+    if any(v is not None and not v >= 0 for v in asdict(tol).values()):
+        raise _fail(path, "tolerance: values must be >= 0 (or null: not checked)")
     runs = []
     for i, entry in enumerate(data.get("runs", [])):
         try:
@@ -262,8 +273,7 @@ class CheckOutcome:
         if self.updated:
             return f"{where}: updated {self.golden_path}"
         if self.passed:
-            worst = max((r.difference / r.tolerance for r in self.rows if r.tolerance > 0),
-                        default=0.0)
+            worst = max((r.difference / r.tolerance for r in self.rows if r.tolerance), default=0.0)
             return (f"{where}: final poses match {self.golden_path} ({len(self.rows)} "
                     f"quantities; largest deviation {worst:.0%} of its tolerance)")
         return (f"{where}: {len(self.failures)} of {len(self.rows)} quantities moved beyond "

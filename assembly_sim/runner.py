@@ -94,6 +94,19 @@ def sample_steps(steps: int, samples: int) -> np.ndarray:
     return np.unique(np.linspace(0, steps, min(samples, steps + 1)).round().astype(int))
 
 
+def policy_for(scenario: Scenario, eps: np.ndarray) -> EnsemblePolicy:
+    """The scenario's ``[control]`` as a policy that believes the robots' eps are ``eps``."""
+    c = scenario.control
+    return EnsemblePolicy(
+        eps,
+        turn=c.turn,
+        saturation=c.saturation,
+        inverse_epsilon=c.inverse_epsilon,
+        unidirectional=c.unidirectional,
+        dispersion=c.dispersion,
+    )
+
+
 def build_discrete(scenario: Scenario, rng: np.random.Generator) -> Setup:
     """The kinematic ensemble of a ``discrete`` scenario."""
     from .extensions import extend, goals_for
@@ -117,15 +130,8 @@ def build_discrete(scenario: Scenario, rng: np.random.Generator) -> Setup:
         ols = OpenLoopPolicy(eps, c.horizon, c.turn)
         return Setup(plant=plant, policy=ols, goals=goal, eps=eps,  # type: ignore[arg-type]
                      report=ols.report)
-    policy = EnsemblePolicy(
-        eps,
-        turn=c.turn,
-        saturation=c.saturation,
-        inverse_epsilon=c.inverse_epsilon,
-        unidirectional=c.unidirectional,
-        dispersion=c.dispersion,
-    )
-    return extend(scenario, Setup(plant=plant, policy=policy, goals=goal, eps=eps))
+    return extend(scenario, Setup(plant=plant, policy=policy_for(scenario, eps), goals=goal,
+                                  eps=eps))
 
 
 def build_physics(scenario: Scenario, rng: np.random.Generator) -> Setup:

@@ -34,7 +34,7 @@ def test_check_passes_fails_with_a_table_then_update_passes(cli, tmp_path):
     assert changed.returncode == 1, changed.stderr
     header = changed.stdout.splitlines()[1].split()
     assert header == ["item", "quantity", "golden", "got", "difference", "tolerance"]
-    assert "robot 0" in changed.stdout
+    assert "robot 119  x" in changed.stdout
 
     tolerances = json.loads(golden.read_text())["tolerance"]
     tolerances["robot_position"] = 0.25
@@ -137,3 +137,12 @@ def test_pytest_plugin_fixture_fails_with_the_table_and_updates(pytester):
     result = pytester.runpytest("-p", "no:cacheprovider")
     result.assert_outcomes(passed=2, failed=1)
     result.stdout.fnmatch_lines(["*quantities moved beyond tolerance*", "*item*quantity*golden*"])
+
+
+def test_a_null_tolerance_leaves_the_quantity_unchecked():
+    golden = run_with([[0, 0, 0]], robots=[[0, 0, 0]])
+    turned = run_with([[0, 0, 0]], robots=[[0, 0, 3.0]])
+    rows = compare(golden, turned, Tolerance(robot_angle_deg=None))
+    assert not any(r.failed for r in rows)
+    assert not any(r.item == "robot 0" and r.quantity == "angle [deg]" for r in rows)
+    assert any(r.failed for r in compare(golden, turned, Tolerance(robot_angle_deg=10.0)))

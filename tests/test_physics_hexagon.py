@@ -11,8 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from assembly_sim.physics import PhysicsParams
-from assembly_sim.physics.run import run_assembly
+from assembly_sim import load, run
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIO = ROOT / "scenarios" / "assembly_hexagon.toml"
@@ -75,11 +74,10 @@ def test_same_seed_is_bit_identical_in_two_processes(tmp_path: Path) -> None:
 
 
 def test_python_api_matches_a_short_cli_run(tmp_path: Path) -> None:
-    """``run_assembly`` and ``assembly-sim run`` are the same run, bit for bit."""
+    """``assembly_sim.run`` and ``assembly-sim run`` are the same run, bit for bit."""
     out = tmp_path / "c"
     summary = finish(run_cli(out, "--quiet", "--steps", "300"), out)
-    run = run_assembly(PhysicsParams(), control_steps=300)
-    assert run.parts_final.tolist() == summary["parts_final"]
+    assert run(load(SCENARIO, ("steps=300",))).summary["parts_final"] == summary["parts_final"]
 
 
 @pytest.mark.slow
@@ -87,6 +85,6 @@ def test_twenty_noisy_seeds_mostly_succeed() -> None:
     """impulse_noise = 0.05 (5 % relative impulse error per robot and command)."""
     ok = []
     for seed in range(20):
-        run = run_assembly(PhysicsParams(impulse_noise=0.05), rng=np.random.default_rng(seed))
-        ok.append(run.score.success)
+        noisy = load(SCENARIO, (f"seed={seed}", "physics.impulse_noise=0.05"))
+        ok.append(run(noisy).summary["assembly"]["success"])
     assert sum(ok) >= 18, ok

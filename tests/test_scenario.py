@@ -80,7 +80,8 @@ def test_invalid_toml_is_one_line():
 
 
 def test_set_is_typed_by_the_key():
-    s = loads(BASE, "s.toml", ("robots.count=7", "control.unidirectional=true", "noise.alpha1=1e-3"))
+    s = loads(BASE, "s.toml",
+              ("robots.count=7", "control.unidirectional=true", "noise.alpha1=1e-3"))
     assert (s.robots.count, s.control.unidirectional, s.noise.alpha1) == (7, True, 1e-3)
     s = loads(BASE, "s.toml", ("goal.text=HELLO", "robots.epsilon=[0.5, 1.5]", "robots.count=2"))
     assert s.goal.text == "HELLO" and s.robots.epsilon == (0.5, 1.5)

@@ -18,8 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..formations import formation_headings, formation_points
-from ..policy import EnsemblePolicy
-from ..runner import Goals, Setup, epsilons
+from ..runner import Goals, Setup, epsilons, policy_for
 from ..scenario import Scenario
 from .assembly import assembly_score
 from .plant import PhysicsPlant
@@ -79,15 +78,7 @@ def build_physics(scenario: Scenario, rng: np.random.Generator) -> Setup:
     )
     eps = epsilons(scenario.robots)
     plant = PhysicsPlant(eps, physics_params(scenario), layout, rng)
-    c = scenario.control
-    policy = EnsemblePolicy(
-        eps,
-        turn=c.turn,
-        saturation=c.saturation,
-        inverse_epsilon=c.inverse_epsilon,
-        unidirectional=c.unidirectional,
-        dispersion=c.dispersion,
-    )
+    policy = policy_for(scenario, eps)
 
     def report() -> dict[str, Any]:
         parts = plant.part_poses()
@@ -110,11 +101,8 @@ def build_physics(scenario: Scenario, rng: np.random.Generator) -> Setup:
     def snapshot() -> dict[str, np.ndarray]:
         return {"parts": plant.part_poses(), "time": np.array(plant.time)}
 
-    return Setup(
-        plant=plant,
-        policy=policy,
-        goals=_goals(scenario),
-        eps=eps,
-        report=report,
-        snapshot=snapshot,
-    )
+    from ..extensions import extend
+
+    # Calibration and obstacle avoidance work on observed poses, so they apply here too.
+    return extend(scenario, Setup(plant=plant, policy=policy, goals=_goals(scenario), eps=eps,
+                                  report=report, snapshot=snapshot))

@@ -1,0 +1,37 @@
+"""Every bundled physics scenario's final poses against its committed golden.
+
+These use the package's own pytest plugin (``assert_final_poses``), as a user's suite
+would; refresh with ``pytest tests/test_goldens.py --update-goldens``.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from assembly_sim.cli import bundled_scenarios
+from assembly_sim.scenario import load
+
+from .conftest import ROOT, SCENARIOS
+
+GOLDENS = ROOT / "tests" / "goldens"
+PHYSICS = [p for p in bundled_scenarios() if load(p).engine == "physics"]
+
+
+def test_there_are_physics_scenarios_to_check():
+    assert PHYSICS and all((GOLDENS / f"{load(p).name}.json").exists() for p in PHYSICS)
+
+
+@pytest.mark.parametrize("path", PHYSICS, ids=lambda p: str(p.relative_to(SCENARIOS)))
+def test_final_poses_match_the_golden(path, assert_final_poses):
+    assert_final_poses(path, GOLDENS / f"{load(path).name}.json")
+
+
+def test_halving_the_translation_gain_is_a_regression_with_a_table(cli):
+    """Gains within about 25 % leave the hexagon where it was (the feedback absorbs them);
+    halving the translation gain breaks the assembly and must be reported."""
+    proc = cli("check", "assembly_hexagon", "--set", "physics.translate_gain=0.4")
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    lines = proc.stdout.splitlines()
+    assert "moved beyond tolerance" in lines[0]
+    assert lines[1].split() == ["item", "quantity", "golden", "got", "difference", "tolerance"]
+    assert any(line.startswith("part 0") for line in lines[3:])

@@ -88,3 +88,11 @@ def test_twenty_noisy_seeds_mostly_succeed() -> None:
         noisy = load(SCENARIO, (f"seed={seed}", "physics.impulse_noise=0.05"))
         ok.append(run(noisy).summary["assembly"]["success"])
     assert sum(ok) >= 18, ok
+
+
+def test_history_records_parts_and_the_goal_phase_for_rendering() -> None:
+    history = run(load(SCENARIO, ("steps=200", "record.poses_every=50"))).history
+    assert history["pose_step"].tolist() == [0, 50, 100, 150, 200]
+    # goal step = 2 x control step; phase 1 ends at goal step 300
+    assert history["phase"].tolist() == [1, 1, 1, 2, 2]
+    assert history["parts"].shape == (5, 3, 3)

@@ -98,11 +98,22 @@ def build_physics(scenario: Scenario, rng: np.random.Generator) -> Setup:
             out["assembly"] = score.to_dict()
         return out
 
+    # The goal phase for the renderer's label: phases end at goal step `until`, and the goal
+    # step is goal_steps_per_control_step per control step (two commands).
+    ends = np.array([phase.until for phase in scenario.goal.phases])
+    commands = [0]
+
+    def count(command: object, before: object, after: object) -> None:
+        commands[0] += 1
+
     def snapshot() -> dict[str, np.ndarray]:
-        return {"parts": plant.part_poses(), "time": np.array(plant.time)}
+        goal_step = p.goal_steps_per_control_step * (commands[0] // 2)
+        phase = min(int(np.searchsorted(ends, goal_step, side="right")) + 1, max(len(ends), 1))
+        return {"parts": plant.part_poses(), "time": np.array(plant.time),
+                "phase": np.array(phase)}
 
     from ..extensions import extend
 
     # Calibration and obstacle avoidance work on observed poses, so they apply here too.
     return extend(scenario, Setup(plant=plant, policy=policy, goals=_goals(scenario), eps=eps,
-                                  report=report, snapshot=snapshot))
+                                  report=report, snapshot=snapshot, observers=(count,)))

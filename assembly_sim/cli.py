@@ -86,6 +86,12 @@ def cmd_run(args: argparse.Namespace) -> int:
             f"{s['initial_error']:.4g} -> {s['final_error']:.4g} in {s['wall_seconds']:.2f} s;"
             f" wrote {out}/summary.json"
         )
+        if "assembly" in s:
+            a = s["assembly"]
+            verdict = "assembled" if a["success"] else "NOT assembled"
+            print(f"hexagon {verdict}: corner spread {a['corner_spread']:.3f} (<= "
+                  f"{a['spread_tol']:g}), orientation error {a['orientation_error_deg']:.2f} deg"
+                  f" (<= {a['angle_tol_deg']:g})")
     if render is not None:
         summary = render.scenario_extras(result.summary, scenario)
         render.render_outputs(summary, result.history, options, quiet=args.quiet)

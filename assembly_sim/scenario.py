@@ -52,7 +52,7 @@ class Robots:
     def __post_init__(self) -> None:
         if self.epsilon is not None and len(self.epsilon) != self.count:
             raise ScenarioError(
-                f"robots.epsilon has {len(self.epsilon)} values; expected robots.count = "
+                f"epsilon has {len(self.epsilon)} values; expected robots.count = "
                 f"{self.count}"
             )
 
@@ -115,7 +115,7 @@ class Formation:
 
     def __post_init__(self) -> None:
         if self.shape == "word" and not self.text.strip():
-            raise ScenarioError("text is empty; a word formation needs letters")
+            raise ScenarioError('text is empty; shape = "word" needs letters')
 
 
 @dataclass(frozen=True)

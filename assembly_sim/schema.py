@@ -174,8 +174,10 @@ def parse(cls: type, table: dict[str, Any], source: str, prefix: str = "") -> An
         try:
             value = _coerce(table[name], hints[name], key, source)
         except _Fail:
+            problem = "is not allowed" if get_origin(hints[name]) is Literal else \
+                "has the wrong type"
             raise ScenarioError(
-                f"{source}: {key} = {_show(table[name])} has the wrong type; "
+                f"{source}: {key} = {_show(table[name])} {problem}; "
                 f"expected {describe(hints[name])}"
             ) from None
         _check_limits(value, f.metadata, key, source)
@@ -183,7 +185,9 @@ def parse(cls: type, table: dict[str, Any], source: str, prefix: str = "") -> An
     try:
         return cls(**values)
     except ScenarioError as err:
-        raise ScenarioError(f"{source}: {err}") from None
+        # A section's own cross-field check names its keys relative to the section.
+        where = f"{prefix}." if prefix else ""
+        raise ScenarioError(f"{source}: {where}{err}") from None
 
 
 def _show(value: Any) -> str:

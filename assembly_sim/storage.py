@@ -52,8 +52,12 @@ def write_result(result: Result, out_dir: str | Path) -> Path:
     out = Path(out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)
-    except (FileExistsError, NotADirectoryError):
+    except FileExistsError:
         raise ScenarioError(f"--out {out}: exists and is not a directory") from None
+    except NotADirectoryError:
+        raise ScenarioError(f"--out {out}: a parent of it is a file, not a directory") from None
+    except PermissionError:
+        raise ScenarioError(f"--out {out}: permission denied") from None
     with atomic_path(out / "history.npz", ".npz") as tmp:
         with open(tmp, "wb") as fh:
             np.savez_compressed(fh, **result.history)

@@ -85,6 +85,11 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(cli, tmp_path):
         assert len(lines) == 1 and "Traceback" not in proc.stderr, proc.stderr
         assert not out.exists()
     assert "robots.count = -1" in cli("run", bad, "--out", tmp_path / "o").stderr
+    (tmp_path / "file").write_text("keep")
+    proc = cli("run", "thesis/robotics_to_illinois", "--steps", "2", "--out",
+               tmp_path / "file" / "sub")
+    assert proc.returncode == 2 and "a parent of it is a file" in proc.stderr
+    assert (tmp_path / "file").read_text() == "keep"
 
 
 def test_list_shows_bundled_scenarios(cli):

@@ -66,6 +66,15 @@ def test_bad_choice_lists_the_choices():
     assert "engine = 'quantum'" in message and "'discrete'" in message
 
 
+def test_bad_choice_says_not_allowed():
+    message = error_of(BASE + '[start]\nshape = "star"\n')
+    assert "start.shape = 'star' is not allowed; expected one of 'word'" in message
+
+
+def test_a_sections_own_check_names_its_full_key():
+    assert "start.text is empty" in error_of(BASE + '[start]\ntext = " "\n')
+
+
 def test_missing_name():
     assert "missing key 'name'" in error_of("seed = 1\n")
 

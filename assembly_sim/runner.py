@@ -141,9 +141,17 @@ def build_physics(scenario: Scenario, rng: np.random.Generator) -> Setup:
     return build(scenario, rng)
 
 
+def build_segbot(scenario: Scenario, rng: np.random.Generator) -> Setup:
+    """The Segbot fleet of a ``segbot`` scenario, real or emulated (pyserial lazily)."""
+    from .hardware.engine import build_segbot as build
+
+    return build(scenario, rng)
+
+
 BUILDERS: dict[str, Callable[[Scenario, np.random.Generator], Setup]] = {
     "discrete": build_discrete,
     "physics": build_physics,
+    "segbot": build_segbot,
 }
 
 

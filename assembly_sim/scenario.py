@@ -22,6 +22,7 @@ __all__ = [
     "Continuous",
     "Control",
     "Formation",
+    "Hardware",
     "Noise",
     "Obstacle",
     "Physics",
@@ -215,12 +216,56 @@ class Physics:
 
 
 @dataclass(frozen=True)
+class Hardware:
+    """The ``segbot`` engine: Segbots on serial links, observed by motion capture.
+
+    See :mod:`assembly_sim.hardware` for the packet, firmware and mocap formats. ``links``:
+    serial ports or pyserial URLs (``loop://``; ``memory://`` is in-process), one for all
+    robots or one per robot; ``baud`` 8N1. ``mocap_*``: where frames arrive (UDP) and their
+    format, and the longest wait for one [s]. ``rigid_bodies``: each robot's mocap id
+    (default 1..n). ``wheel_diameters_mm`` (default: all nominal), ``nominal_diameter_mm``,
+    ``ticks_per_rev``, ``wheel_base_mm``: wheel geometry; eps_i = D_i / nominal.
+    ``unit_m``: metres per scenario length unit. ``heading_offset_deg``: mocap yaw to robot
+    heading. After a command the plant waits ``wait_scale`` x the firmware's motion time +
+    ``settle`` [s]. ``emulate``: run against the emulated fleet (no hardware), with
+    ``slip`` (wheel slip std per 50 ms), ``mocap_noise`` [m] and ``heading_noise`` [rad].
+    """
+
+    links: tuple[str, ...] = ("loop://",)
+    baud: int = bound(57600, min=1)
+    mocap_port: int = bound(3500, min=1, max=65535)
+    mocap_host: str = "127.0.0.1"
+    mocap_format: Literal["relay", "natnet"] = "relay"
+    mocap_timeout: float = bound(1.0, gt=0.0, max=60.0)
+    rigid_bodies: tuple[int, ...] = bound((), min=1)
+    wheel_diameters_mm: tuple[float, ...] = bound((), gt=0.0)
+    nominal_diameter_mm: float = bound(101.6, gt=0.0)
+    ticks_per_rev: int = bound(564, min=1)
+    wheel_base_mm: float = bound(138.86, gt=0.0)
+    unit_m: float = bound(1.0, gt=0.0)
+    heading_offset_deg: float = bound(90.0, min=-360.0, max=360.0)
+    wait_scale: float = bound(1.25, min=1.0, max=10.0)
+    settle: float = bound(0.5, min=0.0, max=60.0)
+    emulate: bool = False
+    slip: float = bound(0.0, min=0.0, lt=1.0)
+    mocap_noise: float = bound(0.0, min=0.0)
+    heading_noise: float = bound(0.0, min=0.0)
+
+    def __post_init__(self) -> None:
+        if not self.links:
+            raise ScenarioError("links is empty; give one serial port or URL per robot or one "
+                                "for all")
+        if len(set(self.rigid_bodies)) != len(self.rigid_bodies):
+            raise ScenarioError(f"rigid_bodies has repeated ids: {list(self.rigid_bodies)}")
+
+
+@dataclass(frozen=True)
 class Scenario:
     """One experiment: which plant, which ensemble, which task, which policy."""
 
     name: str
     description: str = ""
-    engine: Literal["discrete", "continuous", "physics"] = "discrete"
+    engine: Literal["discrete", "continuous", "physics", "segbot"] = "discrete"
     seed: int = bound(0, min=0)
     steps: int = bound(1000, min=1)
     robots: Robots = field(default_factory=Robots)
@@ -233,6 +278,7 @@ class Scenario:
     record: Record = field(default_factory=Record)
     continuous: Continuous = field(default_factory=Continuous)
     physics: Physics = field(default_factory=Physics)
+    hardware: Hardware = field(default_factory=Hardware)
     obstacles: tuple[Obstacle, ...] = ()
     avoidance: Avoidance = field(default_factory=Avoidance)
     calibration: Calibration = field(default_factory=Calibration)
@@ -247,6 +293,10 @@ class Scenario:
                     f" = {self.robots.count}"
                 )
         _check_extensions(self)
+        if self.engine == "segbot":
+            from .hardware.config import check_hardware
+
+            check_hardware(self)
 
 
 def _check_extensions(s: Scenario) -> None:

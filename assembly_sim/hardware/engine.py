@@ -1,0 +1,110 @@
+"""``engine = "segbot"``: build the Segbot plant (real or emulated), goals and policy.
+
+With ``hardware.emulate = true`` the links are opened as given (``loop://`` or
+``memory://``), an :class:`emulator.EmulatedFleet` listens on them from the robots' side,
+starts at the scenario's start formation and publishes mocap frames in memory, and a
+:class:`clock.ManualClock` drives both: no hardware, no wall time. Otherwise the links are
+the robots' radio ports, mocap frames arrive on UDP ``mocap_host:mocap_port`` and the
+wall clock paces the run; the start formation is then wherever the robots stand.
+Calibration, obstacles and moving goals come from :func:`extensions.extend`, as on the
+other plants.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from ..formations import formation_headings, formation_points
+from ..runner import Setup, policy_for
+from ..scenario import Scenario
+from ..schema import ScenarioError
+from .clock import ManualClock, WallClock
+from .emulator import EmulatedFleet
+from .links import Link, open_link
+from .mocap import MemoryMocap, UdpMocapReceiver
+from .packets import WheelGeometry
+from .plant import SegbotPlant, WaitModel
+
+__all__ = ["build_segbot", "wheel_diameters"]
+
+
+def wheel_diameters(scenario: Scenario) -> np.ndarray:
+    """(n,) wheel diameters [mm]: the listed ones, else all nominal."""
+    hw = scenario.hardware
+    if hw.wheel_diameters_mm:
+        return np.array(hw.wheel_diameters_mm, dtype=float)
+    return np.full(scenario.robots.count, hw.nominal_diameter_mm)
+
+
+def _open_links(scenario: Scenario) -> list[Link]:
+    hw, links = scenario.hardware, []
+    for i, url in enumerate(hw.links):
+        try:
+            links.append(open_link(url, hw.baud))
+        except (OSError, ImportError) as err:
+            for link in links:
+                link.close()
+            raise ScenarioError(f"{scenario.name}: hardware.links[{i}]: {err}") from None
+    return links
+
+
+def build_segbot(scenario: Scenario, rng: np.random.Generator) -> Setup:
+    """The ``Setup`` of a segbot scenario (see the module docstring)."""
+    from ..extensions import extend, goals_for
+
+    hw, n = scenario.hardware, scenario.robots.count
+    geometry = WheelGeometry(hw.nominal_diameter_mm, hw.ticks_per_rev, hw.wheel_base_mm)
+    diameters = wheel_diameters(scenario)
+    eps = diameters / hw.nominal_diameter_mm
+    bodies = list(hw.rigid_bodies) if hw.rigid_bodies else list(range(1, n + 1))
+    offset = math.radians(hw.heading_offset_deg)
+    links = _open_links(scenario)
+    fleet = None
+    if hw.emulate:
+        clock: ManualClock | WallClock = ManualClock()
+        mocap: MemoryMocap | UdpMocapReceiver = MemoryMocap()
+        start = formation_points(scenario.start, n)
+        theta = formation_headings(scenario.start, start, rng)
+        poses = np.column_stack([start * hw.unit_m, theta])
+        fleet = EmulatedFleet(
+            diameters, poses, links, mocap, bodies=bodies, geometry=geometry, slip=hw.slip,
+            mocap_noise=hw.mocap_noise, heading_noise=hw.heading_noise,
+            mocap_format=hw.mocap_format, heading_offset=offset, rng=rng,
+        ).attach(clock)
+    else:
+        clock = WallClock()
+        try:
+            mocap = UdpMocapReceiver(hw.mocap_port, hw.mocap_host)
+        except OSError as err:
+            raise ScenarioError(f"{scenario.name}: hardware.mocap_port = {hw.mocap_port}: "
+                                f"cannot listen on {hw.mocap_host}: {err}") from None
+    began = clock.now()
+    plant = SegbotPlant(
+        links, mocap, bodies, clock, unit_m=hw.unit_m, mocap_format=hw.mocap_format,
+        heading_offset=offset, timeout=hw.mocap_timeout,
+        wait=WaitModel(hw.wait_scale, hw.settle, geometry),
+    )
+
+    def report() -> dict[str, Any]:
+        out: dict[str, Any] = {
+            "emulated": hw.emulate,
+            "links": list(hw.links),
+            "wheel_diameters_mm": diameters.tolist(),
+            "packets_sent": plant.packets_sent,
+            "clipped_commands": plant.clipped,
+            "mocap_frames": plant.frames_read,
+            "run_seconds": clock.now() - began,
+        }
+        if fleet is not None:
+            out["firmware_rejected"] = [r.parser.rejected for r in fleet.robots]
+            out["true_final"] = fleet.true_poses().tolist()
+        # The run is over once the summary is asked for: release the ports and sockets.
+        plant.close()
+        return {"hardware": out}
+
+    setup = Setup(plant=plant, policy=policy_for(scenario, eps), goals=goals_for(scenario),
+                  eps=eps, report=report)
+    return extend(scenario, setup)

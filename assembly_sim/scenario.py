@@ -229,6 +229,7 @@ class Hardware:
     heading. After a command the plant waits ``wait_scale`` x the firmware's motion time +
     ``settle`` [s]. ``emulate``: run against the emulated fleet (no hardware), with
     ``slip`` (wheel slip std per 50 ms), ``mocap_noise`` [m] and ``heading_noise`` [rad].
+    ``calibration_min_distance``: shorter translations do not update the eps estimates.
     """
 
     links: tuple[str, ...] = ("loop://",)
@@ -250,6 +251,9 @@ class Hardware:
     slip: float = bound(0.0, min=0.0, lt=1.0)
     mocap_noise: float = bound(0.0, min=0.0)
     heading_noise: float = bound(0.0, min=0.0)
+    #: online calibration skips translations shorter than this [length units]; default
+    #: the MATLAB's ``abs(EpsilonCal.cmddist) > 0.084`` ft guard; 0 turns the guard off
+    calibration_min_distance: float | None = bound(None, min=0.0)
 
     def __post_init__(self) -> None:
         if not self.links:

@@ -70,7 +70,8 @@ def test_natnet_skips_marker_sets_and_markers():
 
 
 @pytest.mark.parametrize("cut, where", [
-    (3, "the header"), (10, "the marker set count"), (15, "marker set 0.s name"), (20, "marker set 0 marker count"),
+    (3, "the header"), (10, "the marker set count"), (15, "marker set 0.s name"),
+    (20, "marker set 0 marker count"),
     (len(natnet_with_marker_set()) - 2, "rigid body 0's marker error"),
 ])
 def test_truncated_natnet_names_the_offset(cut, where):

@@ -7,7 +7,8 @@ starts at the scenario's start formation and publishes mocap frames in memory, a
 the robots' radio ports, mocap frames arrive on UDP ``mocap_host:mocap_port`` and the
 wall clock paces the run; the start formation is then wherever the robots stand.
 Calibration, obstacles and moving goals come from :func:`extensions.extend`, as on the
-other plants.
+other plants; calibration skips translations shorter than
+``hardware.calibration_min_distance`` (the MATLAB's 0.084 ft guard, see :class:`_Guarded`).
 """
 
 from __future__ import annotations
@@ -17,15 +18,17 @@ from typing import Any
 
 import numpy as np
 
+from ..calibration import OnlineCalibration
+from ..commands import Command, Translate
 from ..formations import formation_headings, formation_points
-from ..runner import Setup, policy_for
+from ..runner import Poses, Setup, policy_for
 from ..scenario import Scenario
 from ..schema import ScenarioError
 from .clock import ManualClock, WallClock
 from .emulator import EmulatedFleet
 from .links import Link, open_link
 from .mocap import MemoryMocap, UdpMocapReceiver
-from .packets import WheelGeometry
+from .packets import FOOT_M, WheelGeometry
 from .plant import SegbotPlant, WaitModel
 
 __all__ = ["build_segbot", "wheel_diameters"]
@@ -105,6 +108,33 @@ def build_segbot(scenario: Scenario, rng: np.random.Generator) -> Setup:
         plant.close()
         return {"hardware": out}
 
-    setup = Setup(plant=plant, policy=policy_for(scenario, eps), goals=goals_for(scenario),
-                  eps=eps, report=report)
-    return extend(scenario, setup)
+    setup = extend(scenario, Setup(plant=plant, policy=policy_for(scenario, eps),
+                                   goals=goals_for(scenario), eps=eps, report=report))
+    shortest = hw.calibration_min_distance
+    if shortest is None:
+        shortest = MATLAB_MIN_CALIBRATION_FT * FOOT_M / hw.unit_m
+    if shortest > 0:
+        setup.observers = tuple(_Guarded(o, shortest) if isinstance(o, OnlineCalibration)
+                                else o for o in setup.observers)
+    return setup
+
+
+#: the MATLAB updates eps only after translations longer than this [ft]
+MATLAB_MIN_CALIBRATION_FT = 0.084
+
+
+class _Guarded:
+    """Pass a calibration observer only translations of at least ``shortest`` length units.
+
+    On Segbots a drive ends up to 0.025 ft short (the firmware's stop tolerance) and
+    shorter commands do not move at all, so short translations would bias the estimate
+    low; the thesis' MATLAB skips them the same way.
+    """
+
+    def __init__(self, learner: OnlineCalibration, shortest: float) -> None:
+        self.learner, self.shortest = learner, float(shortest)
+
+    def __call__(self, command: Command, before: Poses, after: Poses) -> None:
+        if isinstance(command, Translate) and abs(float(command.distance)) < self.shortest:
+            return
+        self.learner(command, before, after)

@@ -22,7 +22,7 @@ from .clock import Clock
 from .firmware import FirmwareParams, motion_time
 from .links import Link
 from .mocap import MocapError, MocapFrame, MocapTimeout, parse_frame, planar_pose
-from .packets import PACKET_SIZE, WheelGeometry, command_of, packet_for
+from .packets import PACKET_SIZE, Packet, WheelGeometry, command_of, packet_for
 
 __all__ = ["HardwareError", "MocapSource", "SegbotPlant", "WaitModel"]
 
@@ -48,7 +48,7 @@ class WaitModel:
     geometry: WheelGeometry = field(default_factory=WheelGeometry)
     firmware: FirmwareParams = field(default_factory=FirmwareParams)
 
-    def seconds(self, packet) -> float:  # noqa: ANN001 - a packets.Packet
+    def seconds(self, packet: Packet) -> float:
         return self.scale * motion_time(packet, self.geometry, self.firmware) + self.settle
 
 

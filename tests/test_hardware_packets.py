@@ -51,7 +51,8 @@ def test_layout_matches_thesis(command, expected):
     assert list(encode(command)) == expected
 
 
-@given(st.floats(-3.0, 3.0, allow_nan=False), st.booleans())
+@given(st.one_of(st.just(0.0), st.floats(-3.0, 3.0).filter(lambda v: abs(v) > 1e-300)),
+       st.booleans())
 def test_encoding_equals_the_matlab_transcription(value, turn):
     command = Turn(value) if turn else Translate(value * FOOT_M)
     fs = (0.0, value) if turn else (value, 0.0)

@@ -141,10 +141,11 @@ def packet_for(command: Command, unit_m: float = 1.0) -> Packet:
             if getattr(distance, "ndim", 1) != 0:
                 raise PacketError("a Segbot packet carries one translation, not a batch")
             distance = float(distance)
-        feet = float(distance) * unit_m / FOOT_M
-        if feet > 0:
+        distance = float(distance)
+        feet = distance * unit_m / FOOT_M
+        if distance > 0:  # the sign of the command itself, even if feet underflows to 0
             return Packet("F", magnitude_of(feet))
-        if feet < 0:
+        if distance < 0:
             return Packet("B", magnitude_of(feet))
         return Packet("R", 0)
     if isinstance(command, Turn):

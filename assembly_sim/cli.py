@@ -33,15 +33,13 @@ def resolve_scenario(name: str) -> Path:
 
 
 def _load(args: argparse.Namespace):
-    from .scenario import load, with_changes
+    """The scenario with ``--set``, ``--seed`` and ``--steps`` applied and validated."""
+    from .scenario import load
 
-    scenario = load(resolve_scenario(args.scenario), tuple(args.set or ()))
-    changes = {}
-    if args.seed is not None:
-        changes["seed"] = args.seed
-    if args.steps is not None:
-        changes["steps"] = args.steps
-    return with_changes(scenario, **changes) if changes else scenario
+    overrides = list(args.set or ())
+    overrides += [f"{key}={value}" for key, value in (("seed", args.seed), ("steps", args.steps))
+                  if value is not None]
+    return load(resolve_scenario(args.scenario), tuple(overrides))
 
 
 def _progress_bar(total: int, quiet: bool, desc: str):
@@ -55,7 +53,7 @@ def _progress_bar(total: int, quiet: bool, desc: str):
 
 def cmd_run(args: argparse.Namespace) -> int:
     from .runner import run
-    from .storage import write_result
+    from .storage import prepare_out_dir, write_result
 
     scenario = _load(args)
     render = None
@@ -64,6 +62,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
         options = render.RenderOptions.from_args(args)
         scenario, options = render.prepare_scenario(scenario, options)
+    prepare_out_dir(args.out)  # a bad --out fails now, not after the run
     bar = _progress_bar(scenario.steps, args.quiet, scenario.name)
     done = 0
 
@@ -172,10 +171,6 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    if getattr(args, "steps", None) is not None and args.steps < 1:
-        parser.error(f"--steps {args.steps}: expected a whole number >= 1")
-    if getattr(args, "seed", None) is not None and args.seed < 0:
-        parser.error(f"--seed {args.seed}: expected a whole number >= 0")
     func: Callable[[argparse.Namespace], int] = args.func
     try:
         return func(args)

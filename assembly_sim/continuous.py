@@ -165,19 +165,6 @@ def continuous_trace(scenario: Scenario, rng: np.random.Generator) -> Trace:
 
     The continuous model has no noise and no open-loop planner; goals are fixed.
     """
-    if any(vars(scenario.noise).values()):
-        raise ScenarioError("engine 'continuous' has no noise model; set every noise.alpha* = 0")
-    if scenario.control.horizon:
-        raise ScenarioError("control.horizon (least squares) needs engine = 'discrete'")
-    if scenario.goal.shape in ("trajectory", "mean"):
-        raise ScenarioError(f"goal.shape = {scenario.goal.shape!r} needs engine = 'discrete'; "
-                            "the continuous engine steers to fixed goals")
-    for key, used in (("obstacles", bool(getattr(scenario, "obstacles", ()))),
-                      ("calibration.enabled", getattr(scenario, "calibration", None) is not None
-                       and scenario.calibration.enabled),
-                      ("robots.turning_radius", getattr(scenario.robots, "turning_radius", 0))):
-        if used:
-            raise ScenarioError(f"{key} is not supported by engine 'continuous'; use 'discrete'")
     n = scenario.robots.count
     start = formation_points(scenario.start, n)
     theta = formation_headings(scenario.start, start, rng)

@@ -40,10 +40,15 @@ def word_outline(text: str) -> tuple[np.ndarray, ...]:
     matplotlib's bundled DejaVu Sans Bold supplies the glyphs, so every machine gets
     the same points (the thesis does not print its own word coordinates).
     """
+    from pathlib import Path
+
+    import matplotlib
     from matplotlib.font_manager import FontProperties
     from matplotlib.textpath import TextPath
 
-    prop = FontProperties(family="DejaVu Sans", weight="bold")
+    # The font file matplotlib ships, never a same-named system font.
+    bundled = Path(matplotlib.get_data_path()) / "fonts" / "ttf" / "DejaVuSans-Bold.ttf"
+    prop = FontProperties(fname=bundled)
     path = TextPath((0.0, 0.0), text, size=1.0, prop=prop)
     polygons = [np.asarray(p, dtype=float) for p in path.to_polygons(closed_only=True)]
     polygons = [p[:-1] if np.allclose(p[0], p[-1]) else p for p in polygons if len(p) > 2]

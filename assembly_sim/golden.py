@@ -8,7 +8,7 @@ poses and the assembly metric, plus one set of tolerances for the whole file::
       "scenario": "assembly_hexagon",
       "tolerance": {"part_position": 0.25, "part_angle_deg": 2.5,
                     "robot_position": 1.5, "robot_angle_deg": null},
-      "runs": [{"seed": 0, "set": [], "part_symmetry": 2,
+      "runs": [{"seed": 0, "set": [], "steps": 2600, "part_symmetry": 2,
                 "parts": [[x, y, angle_rad], ...], "robots": [[x, y, theta_rad], ...],
                 "assembly": {"corner_spread": ..., "orientation_error_deg": ...,
                              "success": true}}]
@@ -78,6 +78,8 @@ class GoldenRun:
     robots: list[list[float]]
     part_symmetry: int = 1
     assembly: dict[str, Any] = field(default_factory=dict)
+    #: control steps of the run (``None`` in files written before steps were recorded)
+    steps: int | None = None
 
 
 @dataclass(frozen=True)
@@ -137,6 +139,7 @@ def golden_run_from_summary(summary: dict[str, Any], overrides: tuple[str, ...])
         robots=[list(map(float, r)) for r in summary["robots_final"]],
         part_symmetry=rotational_symmetry(vertices) if vertices else 1,
         assembly={k: assembly[k] for k in keep if k in assembly},
+        steps=int(summary["steps"]),
     )
 
 
@@ -231,6 +234,7 @@ def read_golden(path: str | Path) -> tuple[str, Tolerance, list[GoldenRun]]:
                 parts=entry["parts"], robots=entry["robots"],
                 part_symmetry=int(entry.get("part_symmetry", 1)),
                 assembly=dict(entry.get("assembly", {})),
+                steps=None if entry.get("steps") is None else int(entry["steps"]),
             )
             for pose in (*run.parts, *run.robots):
                 if len(pose) != 3 or not all(isinstance(v, (int, float)) for v in pose):
@@ -310,6 +314,9 @@ def check(
             seeds = ", ".join(str(r.seed) for r in runs) or "none"
             raise _fail(path, f"has no entry for seed {scenario.seed} (seeds: {seeds}); "
                               "add one with --update")
+        if want.steps is not None and want.steps != scenario.steps:
+            raise _fail(path, f"the entry for seed {scenario.seed} was recorded with steps = "
+                              f"{want.steps}, this run has steps = {scenario.steps}")
     got = golden_run_from_summary(run(scenario).summary, overrides)
     if update:
         update_golden(path, scenario.name, got)

@@ -21,7 +21,6 @@ from .kinematic import KinematicEnsemble, OdometryNoise
 from .plant import Plant
 from .policy import EnsemblePolicy, Observation
 from .scenario import Robots, Scenario
-from .schema import ScenarioError
 
 __all__ = [
     "Goals", "Result", "Setup", "Trace", "epsilons", "run", "run_commands", "run_setup",
@@ -35,9 +34,14 @@ StepObserver = Callable[[Command, Poses, Poses], None]
 
 
 def epsilons(robots: Robots) -> np.ndarray:
-    """The robots' true wheel scales: the explicit list, else ``linspace(1-d, 1+d, n)``."""
+    """The robots' true wheel scales: the explicit list, else ``linspace(1-d, 1+d, n)``.
+
+    A single robot gets the nominal eps = 1 (the middle of the range), not 1 - delta.
+    """
     if robots.epsilon is not None:
         return np.array(robots.epsilon, dtype=float)
+    if robots.count == 1:
+        return np.ones(1)
     return np.linspace(1.0 - robots.delta, 1.0 + robots.delta, robots.count)
 
 
@@ -122,11 +126,6 @@ def build_discrete(scenario: Scenario, rng: np.random.Generator) -> Setup:
     if c.horizon:
         from .least_squares import OpenLoopPolicy
 
-        if scenario.steps < c.horizon:
-            raise ScenarioError(
-                f"steps = {scenario.steps} is shorter than control.horizon = {c.horizon}; "
-                "the open-loop sequence would be cut"
-            )
         ols = OpenLoopPolicy(eps, c.horizon, c.turn)
         return Setup(plant=plant, policy=ols, goals=goal, eps=eps,  # type: ignore[arg-type]
                      report=ols.report)

@@ -73,7 +73,7 @@ class Control:
     """The two-stage policy of eq. 2.14 / 3.3."""
 
     turn: float = bound(math.pi / 2, gt=0.0, max=2 * math.pi)
-    saturation: float = bound(20.0, gt=0.0)
+    saturation: float = bound(20.0, gt=0.0, inf=True)
     inverse_epsilon: bool = True
     unidirectional: bool = False
     dispersion: bool = False
@@ -204,7 +204,7 @@ class Physics:
     contact_friction: float = bound(0.2, min=0.0)
     dt: float = bound(1.0 / 60.0, gt=0.0)
     iterations: int = bound(10, min=1)
-    translate_gain: float = bound(0.8, gt=0.0)
+    translate_gain: float = bound(0.8, gt=0.0, max=10.0)
     impulse_noise: float = bound(0.0, min=0.0)
     wait_factor: float | None = bound(None, gt=0.0)
     collision_slop: float = bound(0.01, min=0.0)
@@ -271,7 +271,7 @@ class Scenario:
     description: str = ""
     engine: Literal["discrete", "continuous", "physics", "segbot"] = "discrete"
     seed: int = bound(0, min=0)
-    steps: int = bound(1000, min=1)
+    steps: int = bound(1000, min=1, max=10_000_000)
     robots: Robots = field(default_factory=Robots)
     noise: Noise = field(default_factory=Noise)
     control: Control = field(default_factory=Control)
@@ -288,47 +288,9 @@ class Scenario:
     calibration: Calibration = field(default_factory=Calibration)
 
     def __post_init__(self) -> None:
-        for key in ("start", "goal"):
-            formation = getattr(self, key)
-            shape = formation.shape
-            if shape in ("points", "trajectory") and len(formation.points) != self.robots.count:
-                raise ScenarioError(
-                    f"{key}.points has {len(formation.points)} points; expected robots.count"
-                    f" = {self.robots.count}"
-                )
-        _check_extensions(self)
-        if self.engine == "segbot":
-            from .hardware.config import check_hardware
+        from .validation import check_scenario
 
-            check_hardware(self)
-
-
-def _check_extensions(s: Scenario) -> None:
-    """Cross-key checks for goal trajectories, mean goals and calibration."""
-    if s.start.shape in ("trajectory", "mean"):
-        raise ScenarioError(f"start.shape = {s.start.shape!r} is only allowed for goal")
-    previous = 0
-    for p, phase in enumerate(s.goal.phases):
-        if len(phase.segments) != s.robots.count:
-            raise ScenarioError(
-                f"goal.phases[{p}].segments has {len(phase.segments)} entries; expected "
-                f"robots.count = {s.robots.count}"
-            )
-        if phase.until <= previous:
-            raise ScenarioError(f"goal.phases[{p}].until = {phase.until} must exceed {previous}")
-        previous = phase.until
-    if s.goal.phases and s.goal.shape != "trajectory":
-        raise ScenarioError('goal.phases needs goal.shape = "trajectory"')
-    c = s.calibration
-    if c.enabled:
-        reach = c.max_distance if c.max_distance is not None else s.control.saturation
-        if not math.isfinite(reach):
-            raise ScenarioError("calibration.max_distance is needed when control.saturation = inf")
-        if c.gain * s.control.saturation > reach:
-            raise ScenarioError(
-                f"calibration: gain * control.saturation = {c.gain * s.control.saturation:g} "
-                f"exceeds max_distance = {reach:g}; the update would overshoot"
-            )
+        check_scenario(self)
 
 
 def _parse_value(key: str, text: str, hint: Any) -> Any:

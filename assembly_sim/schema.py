@@ -24,7 +24,10 @@ class ScenarioError(ValueError):
 
 
 def bound(default: Any = dataclasses.MISSING, **limits: Any) -> Any:
-    """A dataclass field with validation limits, e.g. ``bound(0.5, min=0, lt=1)``."""
+    """A dataclass field with validation limits, e.g. ``bound(0.5, min=0, lt=1)``.
+
+    Numbers must be finite unless ``inf=True`` allows +-inf (e.g. "no saturation").
+    """
     if isinstance(default, (list, dict)):
         raise TypeError("use a tuple for sequence defaults")
     return dataclasses.field(default=default, metadata=limits)
@@ -128,6 +131,9 @@ def _check_limits(value: Any, meta: typing.Mapping[str, Any], key: str, source: 
         if isinstance(item, tuple):
             _check_limits(item, meta, key, source)
             continue
+        if isinstance(item, float) and math.isinf(item) and not meta.get("inf"):
+            raise ScenarioError(f"{source}: {key} = {item!r} is not allowed; expected a finite "
+                                "number")
         problems = {
             "min": lambda v, m: v >= m,
             "max": lambda v, m: v <= m,

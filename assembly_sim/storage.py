@@ -18,7 +18,9 @@ import numpy as np
 from .runner import Result
 from .schema import ScenarioError
 
-__all__ = ["atomic_path", "read_history", "read_summary", "shareable", "write_result"]
+__all__ = [
+    "atomic_path", "prepare_out_dir", "read_history", "read_summary", "shareable", "write_result",
+]
 
 
 def shareable(path: Path) -> None:
@@ -47,8 +49,11 @@ def atomic_path(target: Path, suffix: str = ""):
         tmp_path.unlink(missing_ok=True)
 
 
-def write_result(result: Result, out_dir: str | Path) -> Path:
-    """Write ``summary.json`` and ``history.npz`` into ``out_dir`` (created if needed)."""
+def prepare_out_dir(out_dir: str | Path) -> Path:
+    """Create ``out_dir`` (and parents) or raise a one-line :class:`ScenarioError`.
+
+    The CLI calls this before a run, so a bad ``--out`` fails at once, not after it.
+    """
     out = Path(out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -56,8 +61,14 @@ def write_result(result: Result, out_dir: str | Path) -> Path:
         raise ScenarioError(f"--out {out}: exists and is not a directory") from None
     except NotADirectoryError:
         raise ScenarioError(f"--out {out}: a parent of it is a file, not a directory") from None
-    except PermissionError:
-        raise ScenarioError(f"--out {out}: permission denied") from None
+    except OSError as err:
+        raise ScenarioError(f"--out {out}: cannot create it ({err.strerror})") from None
+    return out
+
+
+def write_result(result: Result, out_dir: str | Path) -> Path:
+    """Write ``summary.json`` and ``history.npz`` into ``out_dir`` (created if needed)."""
+    out = prepare_out_dir(out_dir)
     with atomic_path(out / "history.npz", ".npz") as tmp:
         with open(tmp, "wb") as fh:
             np.savez_compressed(fh, **result.history)

@@ -78,8 +78,10 @@ def test_deterministic_and_constant_turning():
 @pytest.mark.parametrize(
     "override, words",
     [
-        ("noise.alpha1=0.1", "no noise model"),
-        ("control.horizon=10", "engine = 'discrete'"),
+        ("noise.alpha1=0.1", "noise is not supported by engine 'continuous'"),
+        ("control.horizon=10", "control.horizon is not supported by engine 'continuous'"),
+        ("calibration.enabled=true", "calibration.enabled is not supported"),
+        ("goal.shape=mean", "goal.shape = 'mean' is not supported"),
         ("continuous.u2=sine", "continuous.u2"),
         ("continuous.t_end=0", "continuous.t_end"),
     ],

@@ -146,3 +146,11 @@ def test_a_null_tolerance_leaves_the_quantity_unchecked():
     assert not any(r.failed for r in rows)
     assert not any(r.item == "robot 0" and r.quantity == "angle [deg]" for r in rows)
     assert any(r.failed for r in compare(golden, turned, Tolerance(robot_angle_deg=10.0)))
+
+
+def test_a_golden_knows_the_steps_it_was_recorded_with(cli, tmp_path):
+    golden = tmp_path / "g.json"
+    assert cli("check", *QUICK, "--golden", golden, "--update").returncode == 0
+    assert json.loads(golden.read_text())["runs"][0]["steps"] == 120
+    proc = cli("check", "thesis/robotics_to_illinois", "--steps", "100", "--golden", golden)
+    assert proc.returncode == 2 and "recorded with steps = 120" in proc.stderr

@@ -145,7 +145,7 @@ BAD = [
     ("hardware.mocap_port = 70000", "mocap_port = 70000 is out of range"),
     ("hardware.mocap_format = 'vicon'", "mocap_format = 'vicon' is not allowed"),
     ("control.saturation = 1.0", "exceeds the largest distance a packet carries, 2.52 ft"),
-    ("noise.alpha1 = 0.1", "noise.alpha1 is modelled by the discrete engine only"),
+    ("noise.alpha1 = 0.1", "noise is not supported by engine 'segbot'"),
     ("robots.epsilon = [1.0, 1.0, 1.0, 1.0]", "robots.epsilon is not used by engine 'segbot'"),
     ("hardware.baud = 0", "baud = 0 is out of range"),
     ("hardware.wheel_diameter_mm = 1", "did you mean 'hardware.wheel_diameters_mm'"),

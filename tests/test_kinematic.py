@@ -71,7 +71,60 @@ def test_same_seed_same_noise_bit_for_bit():
             e.execute(Turn(1.0))
             e.execute(Translate(0.7))
     np.testing.assert_array_equal(a.x, b.x)
-    assert not np.array_equal(a.x, ensemble(noise=noise, seed=6).x + 1)
+    c = ensemble(noise=noise, seed=6)
+    for _ in range(10):
+        c.execute(Turn(1.0))
+        c.execute(Translate(0.7))
+    assert not np.allclose(a.x, c.x)
+
+
+def apply_control_law(s, goal, eps, a1, a2, a3, a4, inv_eps, rng):
+    """The thesis' ApplyControlLaw (Appendix A.1.2), line by line, for comparison."""
+    n = s.shape[0]
+    r1 = math.pi / 2
+    u2 = r1 * np.ones(n) - math.sqrt(a1 * r1**2) * rng.standard_normal(n)
+    s[:, 2] = s[:, 2] + eps * u2
+    u1 = -math.sqrt(a4 * r1**2) * rng.standard_normal(n)
+    s[:, 0] = s[:, 0] + u1 * eps * np.cos(s[:, 2])
+    s[:, 1] = s[:, 1] + u1 * eps * np.sin(s[:, 2])
+    w = 1 / eps if inv_eps else 1.0
+    trans = -np.sum(w * ((s[:, 0] - goal[:, 0]) * np.cos(s[:, 2])
+                         + (s[:, 1] - goal[:, 1]) * np.sin(s[:, 2]))) / n
+    trans = np.sign(trans) * min(20.0, abs(trans))
+    u2 = -math.sqrt(a2 * trans**2) * rng.standard_normal(n)
+    s[:, 2] = s[:, 2] + eps * u2
+    u1 = trans * np.ones(n) - math.sqrt(a3 * trans**2) * rng.standard_normal(n)
+    s[:, 0] = s[:, 0] + u1 * eps * np.cos(s[:, 2])
+    s[:, 1] = s[:, 1] + u1 * eps * np.sin(s[:, 2])
+    u3 = -math.sqrt(a2 * trans**2) * rng.standard_normal(n)
+    s[:, 2] = s[:, 2] + eps * u3
+    return s
+
+
+@pytest.mark.parametrize("inv_eps", [True, False], ids=["1/eps", "uniform"])
+def test_engine_and_policy_replay_apply_control_law(inv_eps):
+    """Every noise term, in the thesis' order: the same generator gives the same robots."""
+    from assembly_sim.policy import EnsemblePolicy, Observation
+
+    n, alphas = 7, (0.02, 0.03, 0.05, 0.07)
+    eps = np.linspace(0.5, 1.5, n)
+    start = np.random.default_rng(9).uniform(-50, 50, (n, 3))
+    goal = np.random.default_rng(10).uniform(-50, 50, (n, 2))
+    reference = start.copy()
+    ref_rng = np.random.default_rng(4)
+    plant = KinematicEnsemble(start[:, 0], start[:, 1], start[:, 2], eps,
+                              OdometryNoise(*alphas), np.random.default_rng(4))
+    policy = EnsemblePolicy(eps, saturation=20.0, inverse_epsilon=inv_eps)
+    for _ in range(25):
+        reference = apply_control_law(reference, goal, eps, *alphas, inv_eps, ref_rng)
+        for _stage in range(2):
+            obs = Observation(plant.x, plant.y, plant.theta, goal[:, 0], goal[:, 1])
+            plant.execute(policy.act(obs))
+    # sqrt(a) |u| and sqrt(a u^2) differ in the last bit, and feedback amplifies that to
+    # ~1e-7 over 25 steps; a misplaced noise term would be off by ~1e-1.
+    np.testing.assert_allclose(plant.x, reference[:, 0], atol=1e-5)
+    np.testing.assert_allclose(plant.y, reference[:, 1], atol=1e-5)
+    np.testing.assert_allclose(plant.theta, reference[:, 2], atol=1e-5)
 
 
 def test_noisy_ensemble_requires_an_rng():

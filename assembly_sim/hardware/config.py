@@ -31,13 +31,7 @@ def check_hardware(s: Scenario) -> None:
     if s.robots.epsilon is not None:
         raise ScenarioError("robots.epsilon is not used by engine 'segbot'; eps come from "
                             "hardware.wheel_diameters_mm / hardware.nominal_diameter_mm")
-    noise = vars(s.noise)
-    if any(noise.values()):
-        key = next(k for k, v in noise.items() if v)
-        raise ScenarioError(f"noise.{key} is modelled by the discrete engine only; the emulated "
-                            "fleet's actuation noise is hardware.slip")
-    if s.control.horizon:
-        raise ScenarioError("control.horizon (open-loop least squares) needs engine 'discrete'")
+    # noise.* and control.horizon: validation.ENGINE_FEATURES rules them out for 'segbot'.
     largest = max_distance(hw.unit_m)
     if not s.control.saturation <= largest:
         raise ScenarioError(

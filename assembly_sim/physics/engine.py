@@ -53,8 +53,7 @@ def _goals(scenario: Scenario) -> Goals:
         from ..extensions import goals_for
 
         fixed = goals_for(scenario)
-        if not isinstance(fixed, Goals):
-            raise ValueError(f"engine 'physics' does not support goal.shape = {goal.shape!r}")
+        assert isinstance(fixed, Goals), "validation.ENGINE_FEATURES rules out moving goals"
         return fixed
     from ..tracking import goal_plan
 

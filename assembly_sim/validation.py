@@ -1,0 +1,145 @@
+"""Cross-key checks of a scenario: the one place that says which keys work together.
+
+Single keys are checked by their types and bounds (``schema``); this module checks what
+only the whole scenario can tell: which engine supports which feature, and keys that must
+agree with each other. :meth:`Scenario.__post_init__` calls :func:`check_scenario`, so a
+scenario that loads is one that runs as written: no key is silently ignored.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+from .schema import ScenarioError
+
+if TYPE_CHECKING:
+    from .scenario import Scenario
+
+__all__ = ["ENGINE_FEATURES", "check_scenario", "features_used"]
+
+#: Which engines support which scenario feature.
+ENGINE_FEATURES: dict[str, frozenset[str]] = {
+    "noise": frozenset({"discrete"}),
+    "control.horizon": frozenset({"discrete"}),
+    "goal.shape = 'trajectory'": frozenset({"discrete", "physics", "segbot"}),
+    "goal.shape = 'mean'": frozenset({"discrete", "segbot"}),
+    "obstacles": frozenset({"discrete", "physics", "segbot"}),
+    "calibration.enabled": frozenset({"discrete", "physics", "segbot"}),
+    "robots.turning_radius": frozenset({"discrete"}),
+}
+
+#: What else each engine offers instead, for the error message.
+_INSTEAD = {
+    ("noise", "physics"): "; use physics.impulse_noise",
+    ("noise", "segbot"): "; the emulated fleet has hardware.slip and hardware.mocap_noise",
+}
+
+
+def features_used(s: Scenario) -> list[str]:
+    """The features of :data:`ENGINE_FEATURES` that scenario ``s`` switches on."""
+    used = []
+    if any(vars(s.noise).values()):
+        used.append("noise")
+    if s.control.horizon:
+        used.append("control.horizon")
+    if s.goal.shape in ("trajectory", "mean"):
+        used.append(f"goal.shape = {s.goal.shape!r}")
+    if s.obstacles:
+        used.append("obstacles")
+    if s.calibration.enabled:
+        used.append("calibration.enabled")
+    if s.robots.turning_radius:
+        used.append("robots.turning_radius")
+    return used
+
+
+def _check_engine(s: Scenario) -> None:
+    used = features_used(s)
+    for feature in used:
+        engines = ENGINE_FEATURES[feature]
+        if s.engine not in engines:
+            allowed = ", ".join(repr(e) for e in sorted(engines))
+            instead = _INSTEAD.get((feature, s.engine), "")
+            raise ScenarioError(
+                f"{feature} is not supported by engine {s.engine!r} (only {allowed}){instead}"
+            )
+    if s.control.horizon:
+        # The open-loop plan replaces the feedback policy: nothing that adjusts it applies.
+        clashes = [f for f in used if f not in ("control.horizon", "noise")]
+        clashes += [f"control.{k}" for k in ("unidirectional", "dispersion")
+                    if getattr(s.control, k)]
+        if clashes:
+            raise ScenarioError(
+                f"control.horizon (open-loop least squares) cannot be combined with "
+                f"{', '.join(clashes)}: the plan ignores feedback"
+            )
+        if s.steps < s.control.horizon:
+            raise ScenarioError(
+                f"steps = {s.steps} is shorter than control.horizon = {s.control.horizon}; "
+                "the open-loop sequence would be cut"
+            )
+
+
+def _check_goals(s: Scenario) -> None:
+    for key in ("start", "goal"):
+        formation = getattr(s, key)
+        if formation.shape in ("points", "trajectory") and len(formation.points) != s.robots.count:
+            raise ScenarioError(
+                f"{key}.points has {len(formation.points)} points; expected robots.count"
+                f" = {s.robots.count}"
+            )
+    if s.start.shape in ("trajectory", "mean"):
+        raise ScenarioError(f"start.shape = {s.start.shape!r} is only allowed for goal")
+    if s.start.phases:
+        raise ScenarioError("start.phases: phases move goals; put them under goal.phases")
+    previous = 0
+    for p, phase in enumerate(s.goal.phases):
+        if len(phase.segments) != s.robots.count:
+            raise ScenarioError(
+                f"goal.phases[{p}].segments has {len(phase.segments)} entries; expected "
+                f"robots.count = {s.robots.count}"
+            )
+        if phase.until <= previous:
+            raise ScenarioError(f"goal.phases[{p}].until = {phase.until} must exceed {previous}")
+        previous = phase.until
+    if s.goal.phases and s.goal.shape != "trajectory":
+        raise ScenarioError('goal.phases needs goal.shape = "trajectory"')
+
+
+def _check_calibration(s: Scenario) -> None:
+    c = s.calibration
+    if not c.enabled:
+        return
+    reach = c.max_distance if c.max_distance is not None else s.control.saturation
+    if not math.isfinite(reach):
+        raise ScenarioError("calibration.max_distance is needed when control.saturation = inf")
+    if c.gain * s.control.saturation > reach:
+        raise ScenarioError(
+            f"calibration: gain * control.saturation = {c.gain * s.control.saturation:g} "
+            f"exceeds max_distance = {reach:g}; the update would overshoot"
+        )
+
+
+def _check_physics(s: Scenario) -> None:
+    p = s.physics
+    x_min, y_min, x_max, y_max = p.box
+    if not (x_min < x_max and y_min < y_max):
+        raise ScenarioError(f"physics.box = {list(p.box)}: expected [x_min, y_min, x_max, y_max]"
+                            " with x_min < x_max and y_min < y_max")
+    for i, (x, y, _) in enumerate(p.parts):
+        if not (x_min < x < x_max and y_min < y < y_max):
+            raise ScenarioError(f"physics.parts[{i}] = [{x:g}, {y:g}, ...] is outside physics.box")
+
+
+def check_scenario(s: Scenario) -> None:
+    """Raise a one-line :class:`ScenarioError` if the keys of ``s`` do not work together."""
+    _check_goals(s)
+    _check_engine(s)
+    _check_calibration(s)
+    if s.engine == "physics":
+        _check_physics(s)
+    if s.engine == "segbot":
+        from .hardware.config import check_hardware
+
+        check_hardware(s)

@@ -1,7 +1,7 @@
 """Scenario sections that describe goal trajectories as plain data (no ``eval``).
 
 A goal formation with ``shape = "trajectory"`` starts each robot's goal at its entry of
-``points`` and runs through ``phases``; the keys mirror :func:`trajectory.plan_from_dict`
+``points`` and runs through ``phases``; the keys mirror :mod:`trajectory`'s segments
 (the physics plans), so both engines read the same TOML::
 
     [goal]

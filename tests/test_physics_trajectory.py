@@ -7,19 +7,66 @@ import math
 import numpy as np
 import pytest
 
-from assembly_sim.trajectory import (
-    Arc,
-    GoalPlan,
-    Hold,
-    MoveBy,
-    MoveTo,
-    Phase,
-    goal_index,
-    plan_from_dict,
-    thesis_assembly_plan,
-)
+from assembly_sim.physics.engine import build_physics
+from assembly_sim.scenario import load
+from assembly_sim.trajectory import Arc, GoalPlan, Hold, MoveBy, MoveTo, Phase
+
+from .conftest import SCENARIOS
+
+# -- the thesis demo, from Assemble's constructor: the reference the TOML plan is checked against
+
+_OUTER_SWEEP = 180.0 / 2.1  # pi / 2.1 in degrees: outer robots 0 and 5
+_PHASE4_INNER = 180.0 / 2.5  # pi / 2.5: robots 1 and 4
+
+
+def thesis_assembly_plan(n: int = 6) -> GoalPlan:
+    """The four phases of ``Assemble``'s constructor over 5000 goal steps.
+
+    1. ``[0, 300)``: from ``(0, 3 + 3 i)`` drive left to ``x = -35``;
+    2. ``[300, 800)``: spread beside the parts to ``y = 32 + 6 i + (i // 2) 3``;
+    3. ``[800, 3000)``: push right by 25;
+    4. ``[3000, 4500)``: robots 0 and 5 swing on radius-18 arcs over pi/2.1, robots 1 and
+       4 on radius-12 arcs over pi/2.5 (their centres 18 and 11 above / below the start,
+       so robot 1's and 4's arcs start 1 unit off their previous goal, as in the
+       original), robots 2 and 3 push on by +8; robots 4 and 5 mirror 0 and 1 in y;
+    5. hold until step 5000.
+
+    One deviation: the original starts each phase from the goal at step ``until - 1``
+    (``s`` never reaches 1), here from the segment's end point; the two differ by
+    35/300 = 0.12 in x at step 299 and by 25/2200 = 0.011 at step 2999.
+    """
+    if n != 6:
+        raise ValueError("the thesis plan is written for 6 robots")
+    start = tuple((0.0, 3.0 + 3.0 * i) for i in range(n))
+    phase1 = Phase(300, tuple(MoveTo((-35.0, 3.0 + 3.0 * i)) for i in range(n)))
+    phase2 = Phase(800, tuple(MoveTo((-35.0, 32.0 + 6.0 * i + (i // 2) * 3.0)) for i in range(n)))
+    phase3 = Phase(3000, tuple(MoveBy((25.0, 0.0)) for _ in range(n)))
+    phase4 = Phase(
+        4500,
+        (
+            Arc((0.0, 18.0), 18.0, -90.0, _OUTER_SWEEP),
+            Arc((0.0, 11.0), 12.0, -90.0, _PHASE4_INNER),
+            MoveBy((8.0, 0.0)),
+            MoveBy((8.0, 0.0)),
+            Arc((0.0, -11.0), 12.0, 90.0, -_PHASE4_INNER),
+            Arc((0.0, -18.0), 18.0, 90.0, -_OUTER_SWEEP),
+        ),
+    )
+    return GoalPlan(start, (phase1, phase2, phase3, phase4), 5000)
+
+
 
 GOALS = thesis_assembly_plan().evaluate()
+
+
+def test_the_bundled_scenario_is_the_thesis_plan() -> None:
+    """The [[goal.phases]] data of assembly_hexagon.toml are Assemble's goal loops."""
+    scenario = load(SCENARIOS / "assembly_hexagon.toml")
+    goals = build_physics(scenario, np.random.default_rng(0)).goals
+    steps = scenario.steps
+    from_toml = np.array([goals.at(k) for k in range(steps + 1)])
+    reference = GOALS[np.minimum(2 * np.arange(steps + 1), len(GOALS) - 1)]
+    np.testing.assert_allclose(from_toml, reference, atol=1e-9)
 
 
 def test_shape_and_start() -> None:
@@ -64,10 +111,6 @@ def test_phase_four_arcs_and_pushes() -> None:
     np.testing.assert_array_equal(GOALS[4999], GOALS[4500])
 
 
-def test_goal_index_advances_twice_per_control_step() -> None:
-    assert [goal_index(k, 5000) for k in (0, 1, 2498, 2499, 3000)] == [2, 4, 4998, 4999, 4999]
-
-
 def test_segments() -> None:
     start = np.array([1.0, 2.0])
     s = np.array([0.0, 0.5, 1.0])
@@ -90,37 +133,3 @@ def test_segments() -> None:
 def test_bad_plans_are_rejected(phases) -> None:
     with pytest.raises(ValueError, match="phase"):
         GoalPlan(((0.0, 0.0),), phases, 10)
-
-
-def test_plan_from_dict_reads_every_segment_kind() -> None:
-    data = {
-        "steps": 8,
-        "start": [[0.0, 0.0], [1.0, 1.0]],
-        "phases": [
-            {"until": 4, "segments": [{"move_to": [4.0, 0.0]}, {"hold": True}]},
-            {
-                "until": 8,
-                "segments": [
-                    {
-                        "arc": {
-                            "centre": [0.0, 1.0],
-                            "radius": 1.0,
-                            "start_deg": -90.0,
-                            "sweep_deg": 90.0,
-                        }
-                    },
-                    {"move_by": [0.0, 4.0]},
-                ],
-            },
-        ],
-    }
-    plan = plan_from_dict(data)
-    goals = plan.evaluate()
-    assert goals.shape == (8, 2, 2)
-    np.testing.assert_allclose(goals[4], [[4.0, 0.0], [1.0, 1.0]])
-    with pytest.raises(ValueError, match="unknown"):
-        plan_from_dict({**data, "stpes": 3})
-    with pytest.raises(ValueError, match="exactly one"):
-        plan_from_dict(
-            {**data, "phases": [{"until": 4, "segments": [{"move_to": [0, 0], "hold": True}] * 2}]}
-        )

@@ -46,6 +46,20 @@ def test_combinations_that_cannot_run_are_rejected_at_load(path, overrides, word
     assert "\n" not in str(err.value)
 
 
+@pytest.mark.parametrize(
+    ("overrides", "words"),
+    [(("physics.robot_radius=1.5",), "robots 0 and 1 overlap"),
+     (("start.points=[[-39.9, 3.0], [-4.0, 3.0], [-2.0, 3.0], [0.0, 3.0], [2.0, 3.0], "
+       "[4.0, 3.0]]",), "robot 0 at (-39.9, 3)")],
+    ids=["overlap", "outside-box"],
+)
+def test_physics_robots_must_start_inside_the_box_and_apart(overrides, words):
+    from assembly_sim import run
+
+    with pytest.raises(ScenarioError, match=words.replace("(", r"\(").replace(")", r"\)")):
+        run(load(HEXAGON, overrides))
+
+
 def test_no_saturation_is_still_allowed():
     assert load(RI, ("control.saturation=inf",)).control.saturation == float("inf")
 

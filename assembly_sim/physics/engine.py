@@ -8,7 +8,7 @@ Goal steps vs control steps: the thesis' ``Assemble::Step`` advances its goal in
 per *command*, i.e. twice per control step, and steers to the new index. The scenario's
 ``goal.phases[].until`` therefore count *goal steps* for this engine, and control step k
 (the runner's 1-based k) steers to goal index ``physics.goal_steps_per_control_step * k``
-(``trajectory.goal_index`` states the same rule 0-based).
+(the ``trajectory`` module docstring states the same rule 0-based).
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ import numpy as np
 from ..formations import formation_headings, formation_points
 from ..runner import Goals, Setup, epsilons, policy_for
 from ..scenario import Scenario
+from ..schema import ScenarioError
 from .assembly import assembly_score
 from .plant import PhysicsPlant
 from .world import AssemblyLayout, PhysicsParams
@@ -62,12 +63,28 @@ def _goals(scenario: Scenario) -> Goals:
     return Goals(plan.evaluate()[::per])
 
 
+def _check_robot_starts(start: np.ndarray, radius: float, box: tuple[float, ...]) -> None:
+    """Robots must start inside the box and apart, or pymunk would fling them out."""
+    x_min, y_min, x_max, y_max = box
+    for i, (x, y) in enumerate(start):
+        if not (x_min + radius <= x <= x_max - radius and y_min + radius <= y <= y_max - radius):
+            raise ScenarioError(f"start: robot {i} at ({x:g}, {y:g}) with physics.robot_radius ="
+                                f" {radius:g} is not inside physics.box = {list(box)}")
+    gaps = np.hypot(*(start[:, None, :] - start[None, :, :]).transpose(2, 0, 1))
+    np.fill_diagonal(gaps, np.inf)
+    i, j = np.unravel_index(np.argmin(gaps), gaps.shape)
+    if gaps[i, j] < 2 * radius:
+        raise ScenarioError(f"start: robots {min(i, j)} and {max(i, j)} overlap (centres "
+                            f"{gaps[i, j]:g} apart, physics.robot_radius = {radius:g})")
+
+
 def build_physics(scenario: Scenario, rng: np.random.Generator) -> Setup:
     """The ``Setup`` of a physics scenario: plant, policy, goals and the assembly report."""
     n = scenario.robots.count
     start = formation_points(scenario.start, n)
     theta = formation_headings(scenario.start, start, rng)
     p = scenario.physics
+    _check_robot_starts(start, p.robot_radius, p.box)
     layout = AssemblyLayout(
         box=tuple(p.box),  # type: ignore[arg-type]
         part_starts=tuple(tuple(row) for row in p.parts),  # type: ignore[misc]

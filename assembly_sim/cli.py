@@ -6,6 +6,7 @@ Exit codes: 0 success, 1 a regression found (``check``), 2 bad input, 130 interr
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import tomllib
 from collections.abc import Callable, Sequence
@@ -117,6 +118,10 @@ def _describe(path: Path) -> str:
 
 def cmd_list(args: argparse.Namespace) -> int:
     rows = [(str(p.relative_to(SCENARIO_DIR).with_suffix("")), p) for p in bundled_scenarios()]
+    if not rows:
+        # The scenarios live in the repository, next to the package (an editable install).
+        raise ScenarioError(f"no bundled scenarios at {SCENARIO_DIR}; install the repository "
+                            "with pip install -e . to use them by name")
     width = max((len(name) for name, _ in rows), default=0)
     for name, path in rows:
         print(f"{name:<{width}}  {_describe(path)}")
@@ -177,6 +182,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ScenarioError as err:
         print(f"assembly-sim: error: {err}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        # The reader went away (e.g. `assembly-sim list | head`): stop quietly.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
     except KeyboardInterrupt:
         print("assembly-sim: interrupted; nothing was written under the final names",
               file=sys.stderr)

@@ -305,6 +305,7 @@ def summarize(scenario: Scenario, trace: Trace) -> dict[str, Any]:
 
 def run(scenario: Scenario, *, progress: Progress | None = None) -> Result:
     """Run ``scenario`` to the end; deterministic for a given scenario and seed."""
+    # Wall time is reported, never used: simulated time is counted in steps.
     began = time.perf_counter()
     rng = np.random.default_rng(scenario.seed)
     if scenario.engine in LOOPS:

@@ -69,11 +69,13 @@ def prepare_out_dir(out_dir: str | Path) -> Path:
 def write_result(result: Result, out_dir: str | Path) -> Path:
     """Write ``summary.json`` and ``history.npz`` into ``out_dir`` (created if needed)."""
     out = prepare_out_dir(out_dir)
-    with atomic_path(out / "history.npz", ".npz") as tmp:
-        with open(tmp, "wb") as fh:
-            np.savez_compressed(fh, **result.history)
-    with atomic_path(out / "summary.json") as tmp:
-        tmp.write_text(json.dumps(result.summary, indent=1) + "\n", encoding="utf-8")
+    # Both files are complete before either is renamed: a failure while writing leaves the
+    # previous pair (or nothing) in place, never a new history beside an old summary.
+    with atomic_path(out / "summary.json") as summary_tmp:
+        summary_tmp.write_text(json.dumps(result.summary, indent=1) + "\n", encoding="utf-8")
+        with atomic_path(out / "history.npz", ".npz") as history_tmp:
+            with open(history_tmp, "wb") as fh:
+                np.savez_compressed(fh, **result.history)
     return out
 
 

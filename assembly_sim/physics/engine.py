@@ -117,13 +117,9 @@ def build_physics(scenario: Scenario, rng: np.random.Generator) -> Setup:
     # The goal phase for the renderer's label: phases end at goal step `until`, and the goal
     # step is goal_steps_per_control_step per control step (two commands).
     ends = np.array([phase.until for phase in scenario.goal.phases])
-    commands = [0]
-
-    def count(command: object, before: object, after: object) -> None:
-        commands[0] += 1
 
     def snapshot() -> dict[str, np.ndarray]:
-        goal_step = p.goal_steps_per_control_step * (commands[0] // 2)
+        goal_step = p.goal_steps_per_control_step * (plant.commands // 2)
         phase = min(int(np.searchsorted(ends, goal_step, side="right")) + 1, max(len(ends), 1))
         return {"parts": plant.part_poses(), "time": np.array(plant.time),
                 "phase": np.array(phase)}
@@ -132,4 +128,4 @@ def build_physics(scenario: Scenario, rng: np.random.Generator) -> Setup:
 
     # Calibration and obstacle avoidance work on observed poses, so they apply here too.
     return extend(scenario, Setup(plant=plant, policy=policy, goals=_goals(scenario), eps=eps,
-                                  report=report, snapshot=snapshot, observers=(count,)))
+                                  report=report, snapshot=snapshot))

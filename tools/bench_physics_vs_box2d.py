@@ -1,0 +1,177 @@
+"""Benchmark the hexagon against the pybox2d port of the thesis' ``Assemble`` (issue 10, 1a/1b).
+
+Usage::
+
+    .venv/bin/python tools/bench_physics_vs_box2d.py [--repeat R] [--bare-steps N] [--json]
+
+Everything is timed in this one invocation, best of ``--repeat`` (interleaved, so a noisy
+neighbour hits both sides alike):
+
+- **1a, whole process**: ``python -m assembly_sim run assembly_hexagon --out <tmp>`` as a
+  subprocess vs ``python tools/box2d_hexagon.py --preset thesis --json`` as a subprocess
+  (the port at its own constants: FRICTION 50, radius 1, density 1, 60 Hz, 8/3 iterations,
+  the C++'s signed wait). Target: ratio <= 1.0 (aim 0.5).
+- **1b, time per physics step at equal constants**: the project's run (``wall_seconds /
+  physics_steps`` from its summary.json) vs the port given the project's friction, radius,
+  density, dt and iterations (``--preset project``, subprocess, control loop time / world
+  steps). Also the bare worlds stepped ``--bare-steps`` times with no controller, in this
+  process: the project's ``AssemblyWorld`` and the port's world with Box2D sleeping off
+  (pymunk's space does not sleep) and on (the testbed's default). Target: run ratio <= 1.0.
+
+Needs the ``Box2D`` package (pybox2d); without it the benchmark prints why and exits 0.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENARIO = ROOT / "scenarios" / "assembly_hexagon.toml"
+PORT = ROOT / "tools" / "box2d_hexagon.py"
+
+
+def _env() -> dict[str, str]:
+    """The subprocesses import this checkout's assembly_sim, whatever is installed."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), env.get("PYTHONPATH")]))
+    return env
+
+
+def _timed(cmd: list[str]) -> tuple[float, str]:
+    """Wall time [s] of a subprocess and its stdout; raises with its stderr if it fails."""
+    began = time.perf_counter()
+    done = subprocess.run(cmd, cwd=ROOT, env=_env(), capture_output=True, text=True)
+    wall = time.perf_counter() - began
+    if done.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} exited {done.returncode}: {done.stderr.strip()}")
+    return wall, done.stdout
+
+
+def project_run() -> dict[str, Any]:
+    """The bundled hexagon as a whole ``assembly_sim run`` process."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "hexagon"
+        wall, _ = _timed([sys.executable, "-m", "assembly_sim", "run", "assembly_hexagon",
+                          "--out", str(out)])
+        summary = json.loads((out / "summary.json").read_text())
+    return {"process_s": wall, "run_s": float(summary["wall_seconds"]),
+            "physics_steps": int(summary["physics_steps"]),
+            "assembled": summary.get("assembly", {}).get("success")}
+
+
+def port_run(preset: str) -> dict[str, Any]:
+    """The port as a whole process; its JSON holds the control loop's own time."""
+    wall, out = _timed([sys.executable, str(PORT), "--preset", preset, "--json"])
+    result = json.loads(out)
+    return {"process_s": wall, "run_s": float(result["wall_s"]),
+            "physics_steps": int(result["physics_steps"]),
+            "assembled": (result["assembly"] or {}).get("success")}
+
+
+def bare_project(n_steps: int) -> float:
+    """Seconds for ``n_steps`` of the project's world with no controller."""
+    sys.path.insert(0, str(ROOT))  # this checkout's assembly_sim, as the subprocesses
+    import assembly_sim
+    from assembly_sim.physics.engine import physics_params
+    from assembly_sim.physics.world import AssemblyLayout, AssemblyWorld
+
+    scenario = assembly_sim.load(SCENARIO)
+    p = scenario.physics
+    layout = AssemblyLayout(box=tuple(p.box), part_starts=tuple(map(tuple, p.parts)))
+    world = AssemblyWorld(physics_params(scenario), layout)
+    began = time.perf_counter()
+    world.step(n_steps)
+    return time.perf_counter() - began
+
+
+def bare_port(n_steps: int, sleep: bool) -> float:
+    """Seconds for ``n_steps`` of the port's world at the project's constants."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    import box2d_hexagon
+
+    params = dataclasses.replace(box2d_hexagon.PRESETS["project"], sleep=sleep)
+    return box2d_hexagon.step_bare(params, n_steps)
+
+
+def bench(repeat: int, bare_steps: int) -> dict[str, Any]:
+    """Best-of-``repeat`` measurements of every row."""
+    best: dict[str, dict[str, Any]] = {}
+
+    def keep(key: str, row: dict[str, Any]) -> None:
+        if key not in best or row["process_s"] < best[key]["process_s"]:
+            best[key] = row
+
+    bare = {"project": float("inf"), "port_nosleep": float("inf"), "port_sleep": float("inf")}
+    for _ in range(repeat):
+        keep("project", project_run())
+        keep("port_thesis", port_run("thesis"))
+        keep("port_project", port_run("project"))
+        bare["project"] = min(bare["project"], bare_project(bare_steps))
+        bare["port_nosleep"] = min(bare["port_nosleep"], bare_port(bare_steps, False))
+        bare["port_sleep"] = min(bare["port_sleep"], bare_port(bare_steps, True))
+    for row in best.values():
+        row["us_per_step"] = 1e6 * row["run_s"] / row["physics_steps"]
+    us = {key: 1e6 * value / bare_steps for key, value in bare.items()}
+    proj, thesis, pp = best["project"], best["port_thesis"], best["port_project"]
+    return {
+        "runs": best,
+        "bare_us_per_step": us,
+        "bare_steps": bare_steps,
+        "ratio_1a_process": proj["process_s"] / thesis["process_s"],
+        "ratio_1b_run_per_step": proj["us_per_step"] / pp["us_per_step"],
+        "ratio_bare_vs_nosleep": us["project"] / us["port_nosleep"],
+        "ratio_bare_vs_sleep": us["project"] / us["port_sleep"],
+    }
+
+
+def table(result: dict[str, Any]) -> str:
+    """The human-readable table of ``bench``'s result."""
+    runs = result["runs"]
+    names = {"project": "assembly_sim run assembly_hexagon",
+             "port_thesis": "box2d port, thesis constants (F 50, r 1, rho 1)",
+             "port_project": "box2d port, project constants (F 1.5, r 0.6, rho 3)"}
+    lines = [f"{'case':<52} {'process s':>9} {'run s':>7} {'steps':>8} {'us/step':>8} assembled"]
+    for key, name in names.items():
+        r = runs[key]
+        lines.append(f"{name:<52} {r['process_s']:9.3f} {r['run_s']:7.3f} "
+                     f"{r['physics_steps']:8d} {r['us_per_step']:8.2f} {r['assembled']}")
+    bare = result["bare_us_per_step"]
+    lines.append(f"bare world, {result['bare_steps']} steps, no controller (us/step): project "
+                 f"{bare['project']:.2f}, port sleep off {bare['port_nosleep']:.2f}, "
+                 f"port sleep on {bare['port_sleep']:.2f}")
+    lines.append(f"1a  whole process, project / port(thesis):        "
+                 f"{result['ratio_1a_process']:.2f}x  (must <= 1.0, aim <= 0.5)")
+    lines.append(f"1b  run time per step, project / port(project):   "
+                 f"{result['ratio_1b_run_per_step']:.2f}x  (must <= 1.0)")
+    lines.append(f"    bare step, project / port(sleep off, on):     "
+                 f"{result['ratio_bare_vs_nosleep']:.2f}x, {result['ratio_bare_vs_sleep']:.2f}x")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3, help="best of R (3)")
+    parser.add_argument("--bare-steps", type=int, default=100_000, help="bare world steps")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    args = parser.parse_args(argv)
+    try:
+        import Box2D  # noqa: F401
+    except ImportError:
+        print("bench_physics_vs_box2d: skipped, the Box2D package (pybox2d) is not installed")
+        return 0
+    result = bench(max(1, args.repeat), max(1, args.bare_steps))
+    print(json.dumps(result) if args.json else table(result))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -5,19 +5,27 @@ kinematic ensemble (numpy), a pymunk world of disc robots pushing parts, and a S
 fleet. ``import assembly_sim`` stays light: no matplotlib, pyserial or pymunk until used.
 """
 
-__version__ = "0.1.0"
-
-from .commands import Command, Translate, Turn  # noqa: E402
-from .policy import EnsemblePolicy, Observation  # noqa: E402
-from .runner import Result, run  # noqa: E402
-from .scenario import Scenario, ScenarioError, load, loads  # noqa: E402
-from .storage import write_result  # noqa: E402
+from .config.scenario import Scenario, load, loads, with_changes
+from .control.ensemble import EnsemblePolicy
+from .core.commands import Command, Translate, Turn
+from .core.contracts import EpsilonBelief, GoalSource, Observation, Plant, Policy
+from .core.errors import RunError, ScenarioError
+from .core.results import Result
+from .core.version import __version__
+from .runtime.loop import Run, run
+from .storage import write_result
 
 __all__ = [
     "Command",
     "EnsemblePolicy",
+    "EpsilonBelief",
+    "GoalSource",
     "Observation",
+    "Plant",
+    "Policy",
     "Result",
+    "Run",
+    "RunError",
     "Scenario",
     "ScenarioError",
     "Translate",
@@ -26,5 +34,6 @@ __all__ = [
     "load",
     "loads",
     "run",
+    "with_changes",
     "write_result",
 ]

@@ -10,37 +10,19 @@ import os
 import sys
 import tomllib
 from collections.abc import Callable, Sequence
-from pathlib import Path
 
-from .schema import ScenarioError
+from .config.schema import ScenarioError
 
-__all__ = ["bundled_scenarios", "main", "resolve_scenario"]
-
-SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
-
-
-def bundled_scenarios() -> list[Path]:
-    """Every scenario file shipped in the repository's ``scenarios/`` folder."""
-    return sorted(SCENARIO_DIR.rglob("*.toml"))
-
-
-def resolve_scenario(name: str) -> Path:
-    """A path as given, or a bundled scenario by its name (``thesis/least_squares``)."""
-    path = Path(name)
-    if path.exists():
-        return path
-    bundled = SCENARIO_DIR / (name if name.endswith(".toml") else name + ".toml")
-    return bundled if bundled.exists() else path
-
+__all__ = ["main"]
 
 def _load(args: argparse.Namespace):
     """The scenario with ``--set``, ``--seed`` and ``--steps`` applied and validated."""
-    from .scenario import load
+    from .config.scenario import load
 
     overrides = list(args.set or ())
     overrides += [f"{key}={value}" for key, value in (("seed", args.seed), ("steps", args.steps))
                   if value is not None]
-    return load(resolve_scenario(args.scenario), tuple(overrides))
+    return load(args.scenario, tuple(overrides))
 
 
 def _progress_bar(total: int, quiet: bool, desc: str):
@@ -53,7 +35,7 @@ def _progress_bar(total: int, quiet: bool, desc: str):
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from .runner import run
+    from .runtime.loop import run
     from .storage import prepare_out_dir, write_result
 
     scenario = _load(args)
@@ -107,24 +89,25 @@ def cmd_check(args: argparse.Namespace) -> int:
     return 0 if outcome.passed else 1
 
 
-def _describe(path: Path) -> str:
+def _describe(text: str) -> str:
     try:
-        table = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, tomllib.TOMLDecodeError):
+        table = tomllib.loads(text)
+    except tomllib.TOMLDecodeError:
         return "(unreadable)"
     lines = str(table.get("description", "")).strip().splitlines()
     return lines[0] if lines else ""
 
 
 def cmd_list(args: argparse.Namespace) -> int:
-    rows = [(str(p.relative_to(SCENARIO_DIR).with_suffix("")), p) for p in bundled_scenarios()]
+    from .config.bundled import bundled_names
+
+    rows = bundled_names()
     if not rows:
-        # The scenarios live in the repository, next to the package (an editable install).
-        raise ScenarioError(f"no bundled scenarios at {SCENARIO_DIR}; install the repository "
-                            "with pip install -e . to use them by name")
-    width = max((len(name) for name, _ in rows), default=0)
-    for name, path in rows:
-        print(f"{name:<{width}}  {_describe(path)}")
+        raise ScenarioError("no bundled scenarios found: the package data is missing; "
+                            "reinstall assembly_sim")
+    width = max(len(name) for name, _ in rows)
+    for name, resource in rows:
+        print(f"{name:<{width}}  {_describe(resource.read_text(encoding='utf-8'))}")
     return 0
 
 
@@ -139,7 +122,7 @@ def _add_scenario_args(p: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from . import __version__
+    from .core.version import __version__
     from .render.commands import add_render_args, add_render_commands
 
     parser = argparse.ArgumentParser(
@@ -167,7 +150,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("list", help="list the bundled scenarios")
     p.set_defaults(func=cmd_list)
     add_render_commands(sub)
-    from .reproduce import add_reproduce_command
+    from .reproduce.command import add_reproduce_command
 
     add_reproduce_command(sub)
     return parser

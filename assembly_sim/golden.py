@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from .schema import ScenarioError
+from .config.schema import ScenarioError
 
 __all__ = [
     "FORMAT",
@@ -289,6 +289,20 @@ def default_golden_path(scenario_name: str) -> Path:
     return Path("tests") / "goldens" / f"{scenario_name}.json"
 
 
+def find_golden(scenario_name: str) -> Path:
+    """The golden of a scenario: ``tests/goldens/<name>.json`` under the current folder if
+    it exists, else the one bundled with the package, else the local path (to report)."""
+    local = default_golden_path(scenario_name)
+    if local.exists():
+        return local
+    from .config.bundled import bundled_golden
+
+    bundled = bundled_golden(scenario_name)
+    if bundled is not None and isinstance(bundled, Path):
+        return bundled
+    return local
+
+
 def check(
     scenario: Any,
     golden_path: str | Path | None = None,
@@ -302,9 +316,12 @@ def check(
     the file's tolerances. Raises :class:`ScenarioError` for a missing, corrupt or
     mismatched golden.
     """
-    from .runner import run
+    from .runtime.loop import run
 
-    path = Path(golden_path) if golden_path else default_golden_path(scenario.name)
+    if golden_path:
+        path = Path(golden_path)
+    else:  # --update writes only the local file, never into the installed package
+        path = default_golden_path(scenario.name) if update else find_golden(scenario.name)
     if not update:  # validate the golden before paying for the run
         name, tol, runs = read_golden(path)
         if name != scenario.name:

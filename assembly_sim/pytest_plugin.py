@@ -25,7 +25,7 @@ def pytest_addoption(parser: pytest.Parser) -> None:
 
 
 def _load(scenario: str | Path, seed: int | None, overrides: tuple[str, ...]):
-    from assembly_sim.scenario import load, with_changes
+    from assembly_sim.config.scenario import load, with_changes
 
     loaded = load(scenario, overrides)
     return loaded if seed is None else with_changes(loaded, seed=seed)
@@ -38,7 +38,7 @@ def final_poses() -> Callable[..., dict[str, Any]]:
     Returns a dict with ``parts`` and ``robots`` ([[x, y, angle], ...]) and ``assembly``.
     """
     from assembly_sim.golden import golden_run_from_summary
-    from assembly_sim.runner import run
+    from assembly_sim.runtime.loop import run
 
     def poses(scenario: str | Path, seed: int | None = None,
               overrides: tuple[str, ...] = ()) -> dict[str, Any]:
@@ -56,8 +56,8 @@ def assert_final_poses(request: pytest.FixtureRequest) -> Callable[..., None]:
     Fails the test with the table of moved quantities; with ``--update-goldens`` rewrites
     the golden entry instead (keeping its tolerances) and passes.
     """
+    from assembly_sim.core.errors import ScenarioError
     from assembly_sim.golden import check
-    from assembly_sim.schema import ScenarioError
 
     update = bool(request.config.getoption("--update-goldens"))
 

@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from .runner import Result
-from .schema import ScenarioError
+from .config.schema import ScenarioError
+from .core.results import Result
 
 __all__ = [
     "atomic_path", "prepare_out_dir", "read_history", "read_summary", "shareable", "write_result",

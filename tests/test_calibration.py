@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from assembly_sim import load, run
-from assembly_sim.calibration import OnlineCalibration, calibrate
-from assembly_sim.commands import Translate, Turn
-from assembly_sim.policy import EnsemblePolicy
-from assembly_sim.scenario import ScenarioError
+from assembly_sim.config.scenario import ScenarioError
+from assembly_sim.control.ensemble import EnsemblePolicy
+from assembly_sim.core.commands import Translate, Turn
+from assembly_sim.features.calibration import OnlineCalibration, calibrate
 
 from .conftest import SCENARIOS
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from assembly_sim import ScenarioError, load, run
-from assembly_sim.continuous import ensemble_rhs, log_times, turn_rate
+from assembly_sim.kinematic.continuous import ensemble_rhs, log_times, turn_rate
 
 from .conftest import SCENARIOS
 

@@ -3,26 +3,29 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from assembly_sim.commands import Translate, Turn
-from assembly_sim.control import drive_distance, ensemble_feedback, lyapunov
-from assembly_sim.kinematic import KinematicEnsemble
-from assembly_sim.policy import EnsemblePolicy, Observation
+from assembly_sim.control.ensemble import EnsemblePolicy, Observation
+from assembly_sim.control.laws import drive_distance, ensemble_feedback, lyapunov
+from assembly_sim.core.commands import Translate, Turn
+from assembly_sim.kinematic.ensemble import KinematicEnsemble
 
 finite = st.floats(-100, 100)
 
 
 def test_policy_alternates_turn_then_translate():
+    """Each control step is a turn, then a translation, then the step ends (None)."""
     policy = EnsemblePolicy(np.ones(2), turn=0.3, saturation=20)
     obs = Observation(np.array([1.0, 3.0]), np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2))
     assert policy.act(obs) == Turn(0.3)
-    assert policy.act(obs) == Translate(-2.0)
-    assert isinstance(policy.act(obs), Turn)
+    assert policy.act(replace(obs, stage=1)) == Translate(-2.0)
+    assert policy.act(replace(obs, stage=2)) is None
+    assert isinstance(policy.act(replace(obs, step=1, stage=0)), Turn)
 
 
 def test_inverse_epsilon_weights_the_feedback():

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from assembly_sim import formations as f
+from assembly_sim.goals import formations as f
 
 
 def test_word_spans_its_width_and_is_deterministic():

@@ -7,6 +7,7 @@ import math
 
 import pytest
 
+from assembly_sim.config.schema import ScenarioError
 from assembly_sim.golden import (
     GoldenRun,
     Tolerance,
@@ -15,7 +16,6 @@ from assembly_sim.golden import (
     read_golden,
     rotational_symmetry,
 )
-from assembly_sim.schema import ScenarioError
 
 from .conftest import SCENARIOS
 

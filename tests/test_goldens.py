@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import pytest
 
-from assembly_sim.cli import bundled_scenarios
-from assembly_sim.scenario import load
+from assembly_sim.config.bundled import bundled_names
+from assembly_sim.config.scenario import load
 
 from .conftest import ROOT, SCENARIOS
 
 GOLDENS = ROOT / "tests" / "goldens"
-PHYSICS = [p for p in bundled_scenarios() if load(p).engine == "physics"]
+PHYSICS = [SCENARIOS / f"{name}.toml" for name, _ in bundled_names()
+           if load(name).engine == "physics"]
 
 
 def test_there_are_physics_scenarios_to_check():

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from assembly_sim.commands import Translate, Turn
+from assembly_sim.core.commands import Translate, Turn
 from assembly_sim.hardware.firmware import PacketParser, SegbotFirmware, motion_time
 from assembly_sim.hardware.packets import FOOT_M, Packet, encode, parse_packet
 

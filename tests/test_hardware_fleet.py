@@ -11,14 +11,14 @@ import pytest
 
 from assembly_sim import load, run
 from assembly_sim.cli import main
-from assembly_sim.commands import Translate
+from assembly_sim.config.scenario import ScenarioError, loads
+from assembly_sim.control.ensemble import EnsemblePolicy
+from assembly_sim.core.commands import Translate
 from assembly_sim.hardware import EmulatedFleet, ManualClock, SegbotPlant, encode
 from assembly_sim.hardware.links import open_link
 from assembly_sim.hardware.mocap import UdpMocapReceiver, UdpMocapSender
 from assembly_sim.hardware.packets import parse_packet, quantize
-from assembly_sim.policy import EnsemblePolicy
-from assembly_sim.runner import BUILDERS, run_commands
-from assembly_sim.scenario import ScenarioError, loads
+from assembly_sim.runtime.loop import build, run_commands
 
 ROOT = Path(__file__).resolve().parent.parent
 BOX = ROOT / "scenarios" / "segbot_box.toml"
@@ -61,10 +61,10 @@ def test_same_scenario_same_summary():
 
 def test_the_same_policy_drives_kinematic_and_segbot_plants():
     segbot = load(BOX, ("steps=120",))
-    setup = BUILDERS["segbot"](segbot, np.random.default_rng(0))
+    setup = build(segbot, np.random.default_rng(0))
     kinematic = replace(segbot, engine="discrete", robots=replace(segbot.robots,
                         epsilon=tuple(EPS)))
-    other = BUILDERS["discrete"](kinematic, np.random.default_rng(0))
+    other = build(kinematic, np.random.default_rng(0))
     assert type(setup.policy) is type(other.policy) is EnsemblePolicy
     for s in (setup, other):
         h = run_commands(s, 120)
@@ -80,9 +80,9 @@ def recorder(log):
 def test_bytes_on_every_link_are_what_the_policy_decided():
     scenario = load(BOX, ("steps=25", "hardware.links=['memory://', 'memory://', "
                           "'memory://', 'memory://']"))
-    setup = BUILDERS["segbot"](scenario, np.random.default_rng(0))
+    setup = build(scenario, np.random.default_rng(0))
     decided = []
-    setup.observers = (*setup.observers, recorder(decided))
+    setup = replace(setup, observers=(*setup.observers, recorder(decided)))
     run_commands(setup, scenario.steps)
     expected = b"".join(encode(c) for c in decided)
     assert len(decided) == 50
@@ -92,9 +92,9 @@ def test_bytes_on_every_link_are_what_the_policy_decided():
 def test_kinematic_commands_reach_the_fleet_byte_for_byte():
     kinematic = load(BOX, ("engine='discrete'", "steps=40"))
     kinematic = replace(kinematic, robots=replace(kinematic.robots, epsilon=tuple(EPS)))
-    setup = BUILDERS["discrete"](kinematic, np.random.default_rng(0))
+    setup = build(kinematic, np.random.default_rng(0))
     decided = []
-    setup.observers = (*setup.observers, recorder(decided))
+    setup = replace(setup, observers=(*setup.observers, recorder(decided)))
     run_commands(setup, kinematic.steps)
     links = [open_link("memory://") for _ in range(4)]
     clock = ManualClock()
@@ -125,9 +125,9 @@ def test_loopback_udp_mocap_and_pyserial_loop_run_the_policy():
                                  np.full(4, np.pi / 2)])
         EmulatedFleet(EPS * 101.6, start, links, sender).attach(clock)
         plant = SegbotPlant(links, receiver, [1, 2, 3, 4], clock, timeout=1.0)
-        setup = BUILDERS["segbot"](scenario, np.random.default_rng(0))
+        setup = build(scenario, np.random.default_rng(0))
         setup.plant.close()
-        setup.plant = plant
+        setup = replace(setup, plant=plant)
         h = run_commands(setup, scenario.steps)
     finally:
         sender.close()

@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from assembly_sim.commands import Translate, Turn
+from assembly_sim.core.commands import Translate, Turn
+from assembly_sim.core.contracts import Plant
 from assembly_sim.hardware import (
     EmulatedFleet,
     HardwareError,
@@ -18,7 +19,6 @@ from assembly_sim.hardware import (
 from assembly_sim.hardware.firmware import motion_time
 from assembly_sim.hardware.links import open_link
 from assembly_sim.hardware.packets import parse_packet
-from assembly_sim.plant import Plant
 
 DIAMETERS = [102.0, 108.0, 127.0, 152.0]
 START = np.array([[0.0, 0.0, 0.0], [0.5, 0.0, 0.5], [1.0, 0.0, 1.0], [1.5, 0.0, 1.5]])

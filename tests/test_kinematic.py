@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from assembly_sim.commands import Translate, Turn
-from assembly_sim.kinematic import KinematicEnsemble, OdometryNoise
+from assembly_sim.core.commands import Translate, Turn
+from assembly_sim.kinematic.ensemble import KinematicEnsemble, OdometryNoise
 
 
 def ensemble(n=4, noise=None, seed=0, batch=()):
@@ -104,7 +104,7 @@ def apply_control_law(s, goal, eps, a1, a2, a3, a4, inv_eps, rng):
 @pytest.mark.parametrize("inv_eps", [True, False], ids=["1/eps", "uniform"])
 def test_engine_and_policy_replay_apply_control_law(inv_eps):
     """Every noise term, in the thesis' order: the same generator gives the same robots."""
-    from assembly_sim.policy import EnsemblePolicy, Observation
+    from assembly_sim.control.ensemble import EnsemblePolicy, Observation
 
     n, alphas = 7, (0.02, 0.03, 0.05, 0.07)
     eps = np.linspace(0.5, 1.5, n)
@@ -117,8 +117,9 @@ def test_engine_and_policy_replay_apply_control_law(inv_eps):
     policy = EnsemblePolicy(eps, saturation=20.0, inverse_epsilon=inv_eps)
     for _ in range(25):
         reference = apply_control_law(reference, goal, eps, *alphas, inv_eps, ref_rng)
-        for _stage in range(2):
-            obs = Observation(plant.x, plant.y, plant.theta, goal[:, 0], goal[:, 1])
+        for stage in range(2):
+            obs = Observation(plant.x, plant.y, plant.theta, goal[:, 0], goal[:, 1],
+                              stage=stage)
             plant.execute(policy.act(obs))
     # sqrt(a) |u| and sqrt(a u^2) differ in the last bit, and feedback amplifies that to
     # ~1e-7 over 25 steps; a misplaced noise term would be off by ~1e-1.

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from assembly_sim import ScenarioError, load, run
-from assembly_sim.commands import Translate, Turn
-from assembly_sim.kinematic import KinematicEnsemble
-from assembly_sim.least_squares import controllability_matrix
+from assembly_sim.control.least_squares import controllability_matrix
+from assembly_sim.core.commands import Translate, Turn
+from assembly_sim.kinematic.ensemble import KinematicEnsemble
 
 from .conftest import SCENARIOS
 

@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from assembly_sim import load, run
-from assembly_sim.formations import formation_points
-from assembly_sim.obstacles import ObstacleAvoidance, path_clearance, repulsion
-from assembly_sim.policy import EnsemblePolicy, Observation
-from assembly_sim.scenario import ScenarioError, loads
+from assembly_sim.config.scenario import ScenarioError, loads
+from assembly_sim.control.ensemble import EnsemblePolicy, Observation
+from assembly_sim.core.commands import Turn
+from assembly_sim.features.obstacles import ObstacleAvoidance, path_clearance, repulsion
+from assembly_sim.goals.formations import formation_points
 
 from .conftest import SCENARIOS
 
@@ -61,8 +64,8 @@ def test_policy_applies_the_hook_and_resaturates():
     policy = EnsemblePolicy(np.ones(1), saturation=20.0, translation_hooks=(hook,))
     obs = Observation(np.array([0.0]), np.array([-52.0]), np.array([np.pi / 2]),
                       np.array([0.0]), np.array([100.0]))
-    policy.act(obs)
-    assert float(policy.act(obs).distance) <= 2.0
+    assert isinstance(policy.act(obs), Turn)
+    assert float(policy.act(replace(obs, stage=1)).distance) <= 2.0
 
 
 def test_path_clearance_sees_a_move_across_the_rim():

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
+from assembly_sim.config.scenario import load
+from assembly_sim.goals.trajectory import Arc, GoalPlan, Hold, MoveBy, MoveTo, Phase
 from assembly_sim.physics.engine import build_physics
-from assembly_sim.scenario import load
-from assembly_sim.trajectory import Arc, GoalPlan, Hold, MoveBy, MoveTo, Phase
 
 from .conftest import SCENARIOS
 

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from assembly_sim.commands import Translate, Turn
+from assembly_sim.core.commands import Translate, Turn
+from assembly_sim.core.contracts import Plant
 from assembly_sim.physics import AssemblyLayout, PhysicsParams, PhysicsPlant, thesis_eps
-from assembly_sim.plant import Plant
 
 #: one robot in the middle of an empty box, facing +x
 LONE = AssemblyLayout(part_starts=(), robot_starts=((0.0, 40.0, 0.0),))

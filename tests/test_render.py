@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 from assembly_sim import loads, run
+from assembly_sim.config.schema import ScenarioError
 from assembly_sim.render import output_kind, render_still, render_video, select_frames
 from assembly_sim.render.frames import RunView
 from assembly_sim.render.scene import Scene
 from assembly_sim.render.synthetic import synthetic_physics_run
-from assembly_sim.schema import ScenarioError
 
 TINY = """
 name = "tiny"

@@ -11,7 +11,7 @@ import pytest
 
 from assembly_sim.cli import main
 from assembly_sim.render.synthetic import synthetic_physics_run
-from assembly_sim.runner import Result
+from assembly_sim.runtime.loop import Result
 from assembly_sim.storage import write_result
 
 from .test_render import TINY

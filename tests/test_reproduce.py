@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from assembly_sim.reproduce import Sizes, experiments
+from assembly_sim.reproduce.experiments import Sizes, experiments
 
 FIGURES = ["2_1", "3_1", "3_2", "3_4", "3_5", "3_6", "3_7", "3_8", "3_9"]
 CLAIMS = [
@@ -43,10 +43,10 @@ def test_reproduce_quick_writes_figures_and_report(cli, tmp_path):
 
 def test_full_sizes_are_the_thesis_sizes():
     full = {e.key: e for e in experiments(Sizes.pick(quick=False))}
-    assert "robots.count=2000" in full["fig3_1/n=2000"].overrides
-    assert "continuous.t_end=100000.0" in full["fig3_2/n=1000"].overrides
-    assert "steps=10000" in full["fig3_6/0.1"].overrides
-    assert "steps=20000" in full["fig3_9/1/eps"].overrides
+    assert full["fig3_1/n=2000"].overrides["robots.count"] == 2000
+    assert full["fig3_2/n=1000"].overrides["continuous.t_end"] == 100000.0
+    assert full["fig3_6/0.1"].overrides["steps"] == 10000
+    assert full["fig3_9/1/eps"].overrides["steps"] == 20000
 
 
 def test_bad_out_is_one_line(cli, tmp_path):

@@ -6,7 +6,8 @@ import math
 
 import pytest
 
-from assembly_sim.scenario import ScenarioError, load, loads
+from assembly_sim.config.bundled import bundled_names
+from assembly_sim.config.scenario import ScenarioError, load, loads
 
 from .conftest import SCENARIOS
 
@@ -22,11 +23,9 @@ def error_of(text: str, overrides: tuple[str, ...] = ()) -> str:
     return message
 
 
-@pytest.mark.parametrize(
-    "path", sorted(SCENARIOS.rglob("*.toml")), ids=lambda p: str(p.relative_to(SCENARIOS))
-)
-def test_every_bundled_scenario_loads(path):
-    assert load(path).name
+@pytest.mark.parametrize("name", [name for name, _ in bundled_names()])
+def test_every_bundled_scenario_loads(name):
+    assert load(name).name == load(SCENARIOS / f"{name}.toml").name
 
 
 def test_public_keys_of_the_thesis_scenario():

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from assembly_sim import load, run
-from assembly_sim.extensions import goals_for
-from assembly_sim.scenario import ScenarioError, loads
-from assembly_sim.tracking import EnsembleMean, Polyline
+from assembly_sim.config.scenario import ScenarioError, loads
+from assembly_sim.goals.fixed import goals_for
+from assembly_sim.goals.tracking import EnsembleMean, Polyline
 
 from .conftest import SCENARIOS
 

@@ -2,13 +2,20 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from assembly_sim import load, run
-from assembly_sim.commands import Translate, Turn
-from assembly_sim.kinematic import KinematicEnsemble
-from assembly_sim.runner import BUILDERS, run_commands
-from assembly_sim.turning import CentreOfRotation, TurningRadiusVehicles, to_centre, to_vehicle
+from assembly_sim.core.commands import Translate, Turn
+from assembly_sim.kinematic.ensemble import KinematicEnsemble
+from assembly_sim.kinematic.turning import (
+    CentreOfRotation,
+    TurningRadiusVehicles,
+    to_centre,
+    to_vehicle,
+)
+from assembly_sim.runtime.loop import build, run_commands
 
 from .conftest import SCENARIOS
 
@@ -57,7 +64,7 @@ def test_turning_radius_vehicles_converge_with_unidirectional_control():
 
 def test_observing_the_vehicles_instead_of_their_centres_stalls_at_the_radius():
     s = load(TURNING, ("robots.count=40",))
-    setup = BUILDERS["discrete"](s, np.random.default_rng(s.seed))
-    setup.plant = setup.plant.plant  # no change of centre
+    setup = build(s, np.random.default_rng(s.seed))
+    setup = dataclasses.replace(setup, plant=setup.plant.plant)  # no change of centre
     error = run_commands(setup, 3000)["mean_distance"]
     assert error[-1] > 0.9 * s.robots.turning_radius

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from assembly_sim.runner import epsilons
-from assembly_sim.scenario import Robots, ScenarioError, load
+from assembly_sim.config.scenario import Robots, ScenarioError, load
 
 from .conftest import SCENARIOS
 
@@ -65,8 +64,8 @@ def test_no_saturation_is_still_allowed():
 
 
 def test_a_single_robot_gets_the_nominal_eps():
-    assert epsilons(Robots(count=1, delta=0.5)).tolist() == [1.0]
-    assert epsilons(Robots(count=3, delta=0.5)).tolist() == [0.5, 1.0, 1.5]
+    assert Robots(count=1, delta=0.5).epsilons().tolist() == [1.0]
+    assert Robots(count=3, delta=0.5).epsilons().tolist() == [0.5, 1.0, 1.5]
 
 
 def test_bad_out_dir_fails_before_the_run(cli, tmp_path):

@@ -36,7 +36,7 @@ HEXAGON = ROOT / "scenarios" / "assembly_hexagon.toml"
 def hexagon_or_synthetic(frames: int):
     """``(summary, history, stride, source)`` for about ``frames`` frames."""
     from assembly_sim import load, run
-    from assembly_sim.schema import ScenarioError
+    from assembly_sim.config.schema import ScenarioError
 
     why = f"{HEXAGON.relative_to(ROOT)} does not exist"
     if HEXAGON.exists():

@@ -6,24 +6,28 @@ starts at the scenario's start formation and publishes mocap frames in memory, a
 :class:`clock.ManualClock` drives both: no hardware, no wall time. Otherwise the links are
 the robots' radio ports, mocap frames arrive on UDP ``mocap_host:mocap_port`` and the
 wall clock paces the run; the start formation is then wherever the robots stand.
-Calibration, obstacles and moving goals come from :func:`extensions.extend`, as on the
+Calibration, obstacles and moving goals come from :func:`features.extend.extend`, as on the
 other plants; calibration skips translations shorter than
 ``hardware.calibration_min_distance`` (the MATLAB's 0.084 ft guard, see :class:`_Guarded`).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
 import numpy as np
 
-from ..calibration import OnlineCalibration
-from ..commands import Command, Translate
-from ..formations import formation_headings, formation_points
-from ..runner import Poses, Setup, policy_for
-from ..scenario import Scenario
-from ..schema import ScenarioError
+from ..config.scenario import Scenario
+from ..config.schema import ScenarioError
+from ..control.ensemble import EnsemblePolicy
+from ..core.commands import Command, Translate
+from ..core.contracts import Policy, Poses, Setup
+from ..features.calibration import OnlineCalibration, initial_belief
+from ..features.extend import extend
+from ..goals.fixed import goals_for
+from ..goals.formations import formation_headings, formation_points
 from .clock import ManualClock, WallClock
 from .emulator import EmulatedFleet
 from .links import Link, open_link
@@ -54,10 +58,9 @@ def _open_links(scenario: Scenario) -> list[Link]:
     return links
 
 
-def build_segbot(scenario: Scenario, rng: np.random.Generator) -> Setup:
+def build_segbot(scenario: Scenario, rng: np.random.Generator,
+                 policy: Policy | None = None) -> Setup:
     """The ``Setup`` of a segbot scenario (see the module docstring)."""
-    from ..extensions import extend, goals_for
-
     hw, n = scenario.hardware, scenario.robots.count
     geometry = WheelGeometry(hw.nominal_diameter_mm, hw.ticks_per_rev, hw.wheel_base_mm)
     diameters = wheel_diameters(scenario)
@@ -104,18 +107,19 @@ def build_segbot(scenario: Scenario, rng: np.random.Generator) -> Setup:
         if fleet is not None:
             out["firmware_rejected"] = [r.parser.rejected for r in fleet.robots]
             out["true_final"] = fleet.true_poses().tolist()
-        # The run is over once the summary is asked for: release the ports and sockets.
-        plant.close()
         return {"hardware": out}
 
-    setup = extend(scenario, Setup(plant=plant, policy=policy_for(scenario, eps),
-                                   goals=goals_for(scenario), eps=eps, report=report))
+    belief = initial_belief(scenario.calibration, eps)
+    chosen = policy or EnsemblePolicy.from_control(scenario.control, belief)
+    setup = extend(scenario, Setup(plant=plant, policy=chosen, goals=goals_for(scenario),
+                                   eps=eps, belief=belief, report=report))
     shortest = hw.calibration_min_distance
     if shortest is None:
         shortest = MATLAB_MIN_CALIBRATION_FT * FOOT_M / hw.unit_m
     if shortest > 0:
-        setup.observers = tuple(_Guarded(o, shortest) if isinstance(o, OnlineCalibration)
-                                else o for o in setup.observers)
+        guarded = tuple(_Guarded(o, shortest) if isinstance(o, OnlineCalibration) else o
+                        for o in setup.observers)
+        setup = dataclasses.replace(setup, observers=guarded)
     return setup
 
 

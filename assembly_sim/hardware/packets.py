@@ -33,7 +33,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..commands import Command, Translate, Turn
+from ..core.commands import Command, Translate, Turn
+from ..core.wire import FOOT_M, MAX_MAGNITUDE, SCALE, max_distance
 
 __all__ = [
     "BACKWARD", "FOOT_M", "FORWARD", "LEFT", "MAX_MAGNITUDE", "PACKET_SIZE", "RIGHT",
@@ -43,13 +44,8 @@ __all__ = [
 
 START = 253
 STOP = 255
-MAX_MAGNITUDE = 252
 PACKET_SIZE = 5
 FORWARD, BACKWARD, LEFT, RIGHT = (ord(c) for c in "FBLR")
-#: metres per foot
-FOOT_M = 0.3048
-#: packet magnitude steps per foot (F/B) or per radian (L/R)
-SCALE = 100
 _NAMES = {FORWARD: "F", BACKWARD: "B", LEFT: "L", RIGHT: "R"}
 
 
@@ -120,11 +116,6 @@ def magnitude_of(value: float) -> int:
     if a - whole >= 0.5:
         whole += 1
     return min(MAX_MAGNITUDE, int(whole))
-
-
-def max_distance(unit_m: float = 1.0) -> float:
-    """The largest translation a packet carries (2.52 ft), in scenario length units."""
-    return MAX_MAGNITUDE / SCALE * FOOT_M / unit_m
 
 
 def packet_for(command: Command, unit_m: float = 1.0) -> Packet:

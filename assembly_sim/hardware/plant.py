@@ -17,7 +17,7 @@ from typing import Protocol
 
 import numpy as np
 
-from ..commands import Command
+from ..core.commands import Command
 from .clock import Clock
 from .firmware import FirmwareParams, motion_time
 from .links import Link

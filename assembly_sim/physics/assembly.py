@@ -23,6 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..config.scenario import ANGLE_TOL_DEG, SPREAD_TOL
+
 __all__ = [
     "AssemblyScore",
     "assembly_score",
@@ -34,8 +36,6 @@ __all__ = [
 #: Half the short diagonal of the demo's diamond: its 120-degree corners are at (0, +-H).
 H = 5.0 / math.sqrt(3.0)
 #: Default success thresholds: corner spread [length] and orientation error [deg].
-SPREAD_TOL = 0.3
-ANGLE_TOL_DEG = 3.0
 
 
 def corner_points(poses: np.ndarray, half_diagonal: float = H) -> np.ndarray:

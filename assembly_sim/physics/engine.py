@@ -13,54 +13,30 @@ per *command*, i.e. twice per control step, and steers to the new index. The sce
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
 
-from ..formations import formation_headings, formation_points
-from ..runner import Goals, Setup, epsilons, policy_for
-from ..scenario import Scenario
-from ..schema import ScenarioError
+from ..config.scenario import Physics, Scenario
+from ..config.schema import ScenarioError
+from ..control.ensemble import EnsemblePolicy
+from ..core.contracts import Policy, Setup
+from ..features.calibration import initial_belief
+from ..features.extend import extend
+from ..goals.fixed import goals_for
+from ..goals.formations import formation_headings, formation_points
 from .assembly import assembly_score
 from .plant import PhysicsPlant
-from .world import AssemblyLayout, PhysicsParams
+from .world import AssemblyLayout
 
 __all__ = ["build_physics", "physics_params"]
 
 
-def physics_params(scenario: Scenario) -> PhysicsParams:
-    """The world numbers of ``scenario.physics``; ``wait_factor`` defaults to 1 + delta."""
+def physics_params(scenario: Scenario) -> Physics:
+    """``scenario.physics`` with the wait factor resolved (default ``1 + robots.delta``)."""
     p = scenario.physics
-    wait = p.wait_factor if p.wait_factor is not None else 1.0 + scenario.robots.delta
-    return PhysicsParams(
-        friction=p.friction,
-        robot_radius=p.robot_radius,
-        robot_density=p.robot_density,
-        part_density=p.part_density,
-        contact_friction=p.contact_friction,
-        dt=p.dt,
-        iterations=p.iterations,
-        translate_gain=p.translate_gain,
-        impulse_noise=p.impulse_noise,
-        wait_factor=wait,
-        collision_slop=p.collision_slop,
-    )
-
-
-def _goals(scenario: Scenario) -> Goals:
-    """Goals per control step: a trajectory is sampled every ``goal_steps_per_control_step``."""
-    goal = scenario.goal
-    if goal.shape != "trajectory":
-        from ..extensions import goals_for
-
-        fixed = goals_for(scenario)
-        assert isinstance(fixed, Goals), "validation.ENGINE_FEATURES rules out moving goals"
-        return fixed
-    from ..tracking import goal_plan
-
-    per = scenario.physics.goal_steps_per_control_step
-    plan = goal_plan(goal, per * scenario.steps)
-    return Goals(plan.evaluate()[::per])
+    return dataclasses.replace(p, wait_factor=p.wait(scenario.robots.delta))
 
 
 def _check_robot_starts(start: np.ndarray, radius: float, box: tuple[float, ...]) -> None:
@@ -78,7 +54,8 @@ def _check_robot_starts(start: np.ndarray, radius: float, box: tuple[float, ...]
                             f"{gaps[i, j]:g} apart, physics.robot_radius = {radius:g})")
 
 
-def build_physics(scenario: Scenario, rng: np.random.Generator) -> Setup:
+def build_physics(scenario: Scenario, rng: np.random.Generator,
+                  policy: Policy | None = None) -> Setup:
     """The ``Setup`` of a physics scenario: plant, policy, goals and the assembly report."""
     n = scenario.robots.count
     start = formation_points(scenario.start, n)
@@ -86,15 +63,15 @@ def build_physics(scenario: Scenario, rng: np.random.Generator) -> Setup:
     p = scenario.physics
     _check_robot_starts(start, p.robot_radius, p.box)
     layout = AssemblyLayout(
-        box=tuple(p.box),  # type: ignore[arg-type]
-        part_starts=tuple(tuple(row) for row in p.parts),  # type: ignore[misc]
+        box=p.box,
+        part_starts=p.parts,
         robot_starts=tuple(
             (float(x), float(y), float(t)) for (x, y), t in zip(start, theta, strict=True)
         ),
     )
-    eps = epsilons(scenario.robots)
+    eps = scenario.robots.epsilons()
     plant = PhysicsPlant(eps, physics_params(scenario), layout, rng)
-    policy = policy_for(scenario, eps)
+    belief = initial_belief(scenario.calibration, eps)
 
     def report() -> dict[str, Any]:
         parts = plant.part_poses()
@@ -104,7 +81,7 @@ def build_physics(scenario: Scenario, rng: np.random.Generator) -> Setup:
             "physics_steps": plant.physics_steps,
             "sim_time": plant.time,
             "world": {
-                "box": list(geometry["box"]),  # type: ignore[call-overload]
+                "box": list(layout.box),
                 "robot_radius": geometry["robot_radius"],
                 "part_vertices": np.asarray(geometry["diamond"]).tolist(),
             },
@@ -114,18 +91,19 @@ def build_physics(scenario: Scenario, rng: np.random.Generator) -> Setup:
             out["assembly"] = score.to_dict()
         return out
 
-    # The goal phase for the renderer's label: phases end at goal step `until`, and the goal
-    # step is goal_steps_per_control_step per control step (two commands).
+    # The goal phase for the renderer's label: phases end at goal step `until`, and the
+    # goal step is goal_steps_per_control_step per control step.
     ends = np.array([phase.until for phase in scenario.goal.phases])
 
-    def snapshot() -> dict[str, np.ndarray]:
-        goal_step = p.goal_steps_per_control_step * (plant.commands // 2)
+    def snapshot(step: int) -> dict[str, np.ndarray]:
+        goal_step = p.goal_steps_per_control_step * step
         phase = min(int(np.searchsorted(ends, goal_step, side="right")) + 1, max(len(ends), 1))
         return {"parts": plant.part_poses(), "time": np.array(plant.time),
                 "phase": np.array(phase)}
 
-    from ..extensions import extend
-
+    goals = goals_for(scenario, p.goal_steps_per_control_step)
+    chosen = policy or EnsemblePolicy.from_control(scenario.control, belief)
     # Calibration and obstacle avoidance work on observed poses, so they apply here too.
-    return extend(scenario, Setup(plant=plant, policy=policy, goals=_goals(scenario), eps=eps,
-                                  report=report, snapshot=snapshot))
+    return extend(scenario, Setup(plant=plant, policy=chosen, goals=goals, eps=eps,
+                                  belief=belief, report=report, snapshot=snapshot,
+                                  parts=plant.part_poses))

@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from ..commands import Command, Translate, Turn
+from ..core.commands import Command, Translate, Turn
 from .world import AssemblyLayout, AssemblyWorld, PhysicsParams
 
 __all__ = ["PhysicsPlant", "translate_impulse", "turn_impulse"]
@@ -46,7 +46,7 @@ def translate_impulse(distance: float, gain: float, friction: float, mass: float
 
 
 class PhysicsPlant:
-    """The pymunk assembly world as a ``Plant`` (see ``assembly_sim.plant``).
+    """The pymunk assembly world as a ``Plant`` (see ``assembly_sim.core.contracts``).
 
     Parameters
     ----------
@@ -82,6 +82,9 @@ class PhysicsPlant:
         self.commands = 0
 
     # -- Plant protocol -------------------------------------------------------------------
+
+    def close(self) -> None:
+        """Nothing to release: the pymunk space is freed with the plant."""
 
     def poses(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Measured robot ``(x, y, theta)``, each shape (n,) [length, length, rad]."""
@@ -128,7 +131,7 @@ class PhysicsPlant:
 
     def wait_steps(self, nominal: float) -> int:
         """Physics steps a command of nominal impulse ``nominal`` lasts (at least 1)."""
-        tf = self.params.wait_factor * abs(nominal) / self.params.friction
+        tf = self.params.wait() * abs(nominal) / self.params.friction
         return max(1, math.ceil(tf / self.params.dt - 1e-9))
 
     def part_poses(self) -> np.ndarray:

@@ -24,75 +24,15 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
+from ..config.scenario import THESIS_BOX, THESIS_PARTS, Physics
+
 __all__ = ["AssemblyLayout", "AssemblyWorld", "PhysicsParams", "thesis_eps"]
 
 _SQRT3 = math.sqrt(3.0)
 
 
-@dataclass(frozen=True)
-class PhysicsParams:
-    """Numbers of the pymunk world and of the impulse controller.
-
-    The original's FRICTION, robot radius and robot density are not printed in the thesis;
-    the defaults here are chosen (and tuned) so that the bundled hexagon scenario assembles.
-
-    Parameters
-    ----------
-    friction : FRICTION, the top-down friction force [mass length / s^2] *and* torque
-        [mass length^2 / s^2] of every dynamic body (the same number for both, as the
-        original sets ``maxForce = maxTorque = FRICTION``). A free body's motion depends
-        only on ``friction / mass``, so with the densities fixed it sets the time scale:
-        1.5 makes a robot's quarter turn last ``sqrt(pi I / friction)`` = 1.13 s = 68
-        steps at 60 Hz (discretisation error ~1.5 %), and a whole demo run ~530k steps.
-    robot_radius : disc radius [length]. Robots start 2 apart, so it must be < 1. 0.6
-        was tuned: 0.4 and 0.5 let the weak robots 0 and 1 slip past the bottom diamond
-        in phase 4; 0.8 knocks diamonds over while the robots line up in phase 2.
-    robot_density : robot mass per area [mass / length^2]; 3.0 gives m = 3.39 (0.59 of
-        a diamond's 5.77) and I = m r^2 / 2 = 0.61. Tuned over 20 noisy seeds: light
-        robots (density 1 at r = 0.5) push the diamonds too weakly, the robots lag and
-        the hexagon does not close; density 2 (friction 1) closed 19 of 20, 3 all 20,
-        4 (friction 2) all 20 but with corner spreads up to 0.27.
-    part_density : diamond mass per area (the original's 0.2; a diamond weighs 5.77).
-    contact_friction : Coulomb friction coefficient of a robot-part or part-part contact
-        (Box2D's default 0.2). pymunk multiplies the two shapes' coefficients, so each
-        shape gets its square root. Walls are frictionless.
-    dt : fixed physics time step [s]; the Box2D testbed ran at 60 Hz.
-    iterations : solver iterations per step (pymunk's default 10).
-    translate_gain : c, the fraction of the commanded distance the translation impulse
-        aims for: ``J = sign(d) sqrt(2 |d| c friction m)`` travels ``c |d|`` (eps = 1).
-    impulse_noise : relative standard deviation of a Gaussian factor ``1 + noise N(0, 1)``
-        on every robot's impulse, drawn per robot and command (0 = noise free).
-    wait_factor : a command lasts ``wait_factor J / friction`` seconds, the stopping time
-        of the fastest robot; the thesis uses ``1 + DELTA`` = 1.5 (its largest eps is
-        1.42).
-    collision_slop : allowed shape overlap [length]; pymunk's default 0.1 would let the
-        diamonds interpenetrate by a third of the assembly tolerance, so it is smaller.
-    """
-
-    friction: float = 1.5
-    robot_radius: float = 0.6
-    robot_density: float = 3.0
-    part_density: float = 0.2
-    contact_friction: float = 0.2
-    dt: float = 1.0 / 60.0
-    iterations: int = 10
-    translate_gain: float = 0.8
-    impulse_noise: float = 0.0
-    wait_factor: float = 1.5
-    collision_slop: float = 0.01
-
-    def __post_init__(self) -> None:
-        positive = ("friction", "robot_radius", "robot_density", "part_density", "dt")
-        for name in positive:
-            if not getattr(self, name) > 0:
-                raise ValueError(f"physics.{name} must be > 0, got {getattr(self, name)}")
-        if self.iterations < 1:
-            raise ValueError(f"physics.iterations must be >= 1, got {self.iterations}")
-        for name in ("contact_friction", "impulse_noise", "collision_slop"):
-            if getattr(self, name) < 0:
-                raise ValueError(f"physics.{name} must be >= 0, got {getattr(self, name)}")
-        if not self.translate_gain > 0 or not self.wait_factor > 0:
-            raise ValueError("physics.translate_gain and physics.wait_factor must be > 0")
+#: The world's numbers are the scenario's ``[physics]`` section itself.
+PhysicsParams = Physics
 
 
 def thesis_eps(n: int = 6, delta: float = 0.5) -> np.ndarray:
@@ -118,16 +58,14 @@ class AssemblyLayout:
     robot_starts : (n, 3) initial ``[x, y, theta]`` of the robots.
     """
 
-    box: tuple[float, float, float, float] = (-40.0, 0.0, 40.0, 80.0)
+    box: tuple[float, float, float, float] = THESIS_BOX
     diamond: tuple[tuple[float, float], ...] = (
         (-5.0, 0.0),
         (0.0, -5.0 / _SQRT3),
         (5.0, 0.0),
         (0.0, 5.0 / _SQRT3),
     )
-    part_starts: tuple[tuple[float, float, float], ...] = tuple(
-        (-30.0, 35.0 + 15.0 * i, -math.pi / 2) for i in range(3)
-    )
+    part_starts: tuple[tuple[float, float, float], ...] = THESIS_PARTS
     robot_starts: tuple[tuple[float, float, float], ...] = tuple(
         (-6.0 + 2.0 * i, 3.0, 0.0) for i in range(6)
     )

@@ -18,7 +18,7 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from ..schema import ScenarioError
+from ..config.schema import ScenarioError
 from .frames import RunView, default_stride, select_frames
 from .output import FrameWriter, atomic_dir, output_kind, parse_size, shareable, validate_fps
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from ..schema import ScenarioError
+from ..config.schema import ScenarioError
 from .frames import default_stride
 from .output import output_kind, parse_size, validate_fps
 

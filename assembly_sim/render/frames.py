@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from ..schema import ScenarioError
+from ..config.schema import ScenarioError
 
 __all__ = ["RunView", "World", "default_stride", "select_frames"]
 

@@ -31,7 +31,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Literal
 
-from ..schema import ScenarioError
+from ..config.schema import ScenarioError
 from ..storage import shareable
 
 __all__ = [

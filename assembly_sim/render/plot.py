@@ -10,7 +10,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..schema import ScenarioError
+from ..config.schema import ScenarioError
 from ..storage import atomic_path
 
 __all__ = ["plot_errors"]

@@ -121,7 +121,7 @@ class Scene:
         n = view.x.shape[1]
         bad = [i for i in self.trails if not -n <= i < n]
         if bad:
-            from ..schema import ScenarioError
+            from ..config.schema import ScenarioError
 
             raise ScenarioError(f"--trails {bad[0]}: the run has robots 0..{n - 1}")
         self._moving: list = []

@@ -21,11 +21,11 @@ from typing import Any
 
 import numpy as np
 
-from .control import drive_distance, ensemble_feedback, lyapunov, mean_distance, mean_squared
-from .formations import formation_headings, formation_points
-from .runner import Trace, epsilons
-from .scenario import Scenario
-from .schema import ScenarioError
+from ..config.scenario import Scenario
+from ..config.schema import ScenarioError
+from ..control.laws import drive_distance, ensemble_feedback, lyapunov, mean_distance, mean_squared
+from ..core.results import Trace
+from ..goals.formations import formation_headings, formation_points
 
 __all__ = ["continuous_trace", "ensemble_rhs", "log_times", "run_continuous", "turn_rate"]
 
@@ -169,7 +169,7 @@ def continuous_trace(scenario: Scenario, rng: np.random.Generator) -> Trace:
     start = formation_points(scenario.start, n)
     theta = formation_headings(scenario.start, start, rng)
     goal = formation_points(scenario.goal, n)
-    eps = epsilons(scenario.robots)
+    eps = scenario.robots.epsilons()
     c, k = scenario.control, scenario.continuous
     history = run_continuous(
         start[:, 0], start[:, 1], theta, eps, goal,

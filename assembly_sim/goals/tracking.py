@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .goalspec import GoalSegment
-from .scenario import Formation
+from ..config.goalspec import GoalSegment
+from ..config.scenario import Formation
 from .trajectory import Arc, GoalPlan, Hold, MoveBy, MoveTo, Phase
 
 __all__ = ["EnsembleMean", "Polyline", "goal_plan", "segment_of"]

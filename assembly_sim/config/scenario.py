@@ -7,14 +7,31 @@ naming the file and the dotted key.
 
 from __future__ import annotations
 
+import dataclasses
+import difflib
 import math
 import tomllib
-from dataclasses import dataclass, field, replace
+import types
+import typing
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal, get_origin
+from typing import Any, Literal, get_args, get_origin
 
+import numpy as np
+
+from ..core.registry import DEFAULT_ENGINE, ENGINES
 from .goalspec import GoalPhase
-from .schema import ScenarioError, bound, describe, dotted_keys, parse, value_type_of
+from .schema import (
+    ScenarioError,
+    bound,
+    check_fields,
+    describe,
+    dotted_keys,
+    parse,
+    value_type_of,
+)
+from .validation import check_scenario
 
 __all__ = [
     "Avoidance",
@@ -31,8 +48,11 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "apply_override",
+    "apply_overrides",
     "load",
     "loads",
+    "scenario_table",
+    "with_changes",
 ]
 
 
@@ -50,6 +70,20 @@ class Robots:
     #: formations then place each vehicle's centre of rotation
     turning_radius: float = bound(0.0, min=0.0)
 
+    def epsilons(self) -> np.ndarray:
+        """The robots' true wheel scales: ``epsilon``, else ``linspace(1-d, 1+d, n)``.
+
+        A single robot gets the nominal eps = 1 (the middle of the range), not 1 - delta.
+
+        >>> Robots(count=3, delta=0.5).epsilons().tolist()
+        [0.5, 1.0, 1.5]
+        """
+        if self.epsilon is not None:
+            return np.array(self.epsilon, dtype=float)
+        if self.count == 1:
+            return np.ones(1)
+        return np.linspace(1.0 - self.delta, 1.0 + self.delta, self.count)
+
     def __post_init__(self) -> None:
         if self.epsilon is not None and len(self.epsilon) != self.count:
             raise ScenarioError(
@@ -60,12 +94,22 @@ class Robots:
 
 @dataclass(frozen=True)
 class Noise:
-    """The odometry noise model of eq. 3.2 (Thrun et al.): variances scale with alpha."""
+    """The odometry noise model of eq. 3.2 (Thrun et al.): variances scale with alpha.
+
+    alpha1..alpha4: rot->rot, trans->rot, trans->trans, rot->trans. A command is a
+    (rotation, translation, rotation) triple; each part is perturbed by a zero-mean
+    Gaussian whose variance is a weighted sum of the squared commanded parts. The
+    kinematic plant takes this section as it is (``kinematic.OdometryNoise``).
+    """
 
     alpha1: float = bound(0.0, min=0.0)
     alpha2: float = bound(0.0, min=0.0)
     alpha3: float = bound(0.0, min=0.0)
     alpha4: float = bound(0.0, min=0.0)
+
+    @property
+    def is_zero(self) -> bool:
+        return not (self.alpha1 or self.alpha2 or self.alpha3 or self.alpha4)
 
 
 @dataclass(frozen=True)
@@ -157,12 +201,13 @@ class Calibration:
     """Online epsilon calibration (sec. 4.3): after every translation u each estimate
     moves by ``gain |u| / max_distance (d_i / |u| - eps_i)``; ``max_distance`` defaults
     to ``control.saturation``. ``initial``: the policy's first estimates, the true eps
-    (``known``) or all ones (``ones``, also without calibration: an uncalibrated policy)."""
+    (``known``), all ones (``ones``, also without calibration: an uncalibrated policy), or
+    one number per robot (e.g. written by ``assembly-sim hw calibrate``)."""
 
     enabled: bool = False
     gain: float = bound(0.1, gt=0.0, max=1.0)
     max_distance: float | None = bound(None, gt=0.0)
-    initial: Literal["known", "ones"] = "known"
+    initial: Literal["known", "ones"] | tuple[float, ...] = bound("known", gt=0.0)
 
 
 @dataclass(frozen=True)
@@ -182,19 +227,59 @@ class Continuous:
     samples: int = bound(1000, min=2)
 
 
-_THESIS_PARTS = tuple((-30.0, 35.0 + 15.0 * i, -math.pi / 2) for i in range(3))
+#: The thesis demo's box and diamond start poses ``[x, y, angle]`` (Appendix A.1.3).
+THESIS_BOX = (-40.0, 0.0, 40.0, 80.0)
+THESIS_PARTS = tuple((-30.0, 35.0 + 15.0 * i, -math.pi / 2) for i in range(3))
+#: The hexagon's success thresholds: corner spread [length] and orientation error [deg].
+SPREAD_TOL = 0.3
+ANGLE_TOL_DEG = 3.0
 
 
 @dataclass(frozen=True)
 class Physics:
     """The ``physics`` engine: the pymunk assembly world of Appendix A.1.3.
 
-    See :class:`assembly_sim.physics.world.PhysicsParams` for what each number means and
-    why its default was chosen. ``wait_factor`` defaults to ``1 + robots.delta``.
-    ``goal_steps_per_control_step``: goal-trajectory steps per control step (2: one per
-    command, as the original). ``box`` = (x_min, y_min, x_max, y_max); ``parts`` = one
-    ``[x, y, angle]`` per diamond. ``spread_tol`` [length] and ``angle_tol_deg`` [deg] are
-    the hexagon's success thresholds.
+    This section is the object the world and the plant take (``physics.PhysicsParams``
+    is this class). The original's FRICTION, robot radius and robot density are not
+    printed in the thesis; the defaults are chosen (and tuned) so that the bundled
+    hexagon scenario assembles.
+
+    Attributes
+    ----------
+    friction : FRICTION, the top-down friction force [mass length / s^2] *and* torque
+        [mass length^2 / s^2] of every dynamic body (the same number for both, as the
+        original sets ``maxForce = maxTorque = FRICTION``). A free body's motion depends
+        only on ``friction / mass``, so with the densities fixed it sets the time scale:
+        1.5 makes a robot's quarter turn last ``sqrt(pi I / friction)`` = 1.13 s = 68
+        steps at 60 Hz (discretisation error ~1.5 %), and a whole demo run ~530k steps.
+    robot_radius : disc radius [length]. Robots start 2 apart, so it must be < 1. 0.6
+        was tuned: 0.4 and 0.5 let the weak robots 0 and 1 slip past the bottom diamond
+        in phase 4; 0.8 knocks diamonds over while the robots line up in phase 2.
+    robot_density : robot mass per area [mass / length^2]; 3.0 gives m = 3.39 (0.59 of
+        a diamond's 5.77) and I = m r^2 / 2 = 0.61. Tuned over 20 noisy seeds: light
+        robots (density 1 at r = 0.5) push the diamonds too weakly, the robots lag and
+        the hexagon does not close; density 2 (friction 1) closed 19 of 20, 3 all 20,
+        4 (friction 2) all 20 but with corner spreads up to 0.27.
+    part_density : diamond mass per area (the original's 0.2; a diamond weighs 5.77).
+    contact_friction : Coulomb friction coefficient of a robot-part or part-part contact
+        (Box2D's default 0.2). pymunk multiplies the two shapes' coefficients, so each
+        shape gets its square root. Walls are frictionless.
+    dt : fixed physics time step [s]; the Box2D testbed ran at 60 Hz.
+    iterations : solver iterations per step (pymunk's default 10).
+    translate_gain : c, the fraction of the commanded distance the translation impulse
+        aims for: ``J = sign(d) sqrt(2 |d| c friction m)`` travels ``c |d|`` (eps = 1).
+    impulse_noise : relative standard deviation of a Gaussian factor ``1 + noise N(0, 1)``
+        on every robot's impulse, drawn per robot and command (0 = noise free).
+    wait_factor : a command lasts ``wait_factor J / friction`` seconds, the stopping time
+        of the fastest robot; default ``1 + robots.delta`` (the thesis' ``1 + DELTA`` =
+        1.5; its largest eps is 1.42).
+    collision_slop : allowed shape overlap [length]; pymunk's default 0.1 would let the
+        diamonds interpenetrate by a third of the assembly tolerance, so it is smaller.
+    goal_steps_per_control_step : goal-trajectory steps per control step (2: one per
+        command, as the original).
+    box : (x_min, y_min, x_max, y_max) of the closed box [length].
+    parts : one ``[x, y, angle]`` per diamond.
+    spread_tol, angle_tol_deg : the hexagon's success thresholds [length], [deg].
     """
 
     friction: float = bound(1.5, gt=0.0)
@@ -209,10 +294,17 @@ class Physics:
     wait_factor: float | None = bound(None, gt=0.0)
     collision_slop: float = bound(0.01, min=0.0)
     goal_steps_per_control_step: int = bound(2, min=1)
-    box: tuple[float, float, float, float] = (-40.0, 0.0, 40.0, 80.0)
-    parts: tuple[tuple[float, float, float], ...] = _THESIS_PARTS
-    spread_tol: float = bound(0.3, gt=0.0)
-    angle_tol_deg: float = bound(3.0, gt=0.0)
+    box: tuple[float, float, float, float] = THESIS_BOX
+    parts: tuple[tuple[float, float, float], ...] = THESIS_PARTS
+    spread_tol: float = bound(SPREAD_TOL, gt=0.0)
+    angle_tol_deg: float = bound(ANGLE_TOL_DEG, gt=0.0)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "physics")
+
+    def wait(self, delta: float = 0.5) -> float:
+        """The wait factor: ``wait_factor``, else ``1 + delta`` (``robots.delta``)."""
+        return self.wait_factor if self.wait_factor is not None else 1.0 + delta
 
 
 @dataclass(frozen=True)
@@ -269,7 +361,8 @@ class Scenario:
 
     name: str
     description: str = ""
-    engine: Literal["discrete", "continuous", "physics", "segbot"] = "discrete"
+    #: one of the registry's engines (``core.registry.ENGINES``)
+    engine: str = bound(DEFAULT_ENGINE, choices=tuple(ENGINES))
     seed: int = bound(0, min=0)
     steps: int = bound(1000, min=1, max=10_000_000)
     robots: Robots = field(default_factory=Robots)
@@ -288,9 +381,19 @@ class Scenario:
     calibration: Calibration = field(default_factory=Calibration)
 
     def __post_init__(self) -> None:
-        from .validation import check_scenario
-
         check_scenario(self)
+
+    def with_changes(self, changes: Mapping[str, Any] | None = None, **top: Any) -> Scenario:
+        """A validated copy with keys replaced (see :func:`with_changes`)."""
+        return with_changes(self, changes, **top)
+
+
+def _takes_words(hint: Any) -> bool:
+    """Whether a key of type ``hint`` accepts a bare word (a string or a choice)."""
+    if hint is str or get_origin(hint) is Literal:
+        return True
+    return get_origin(hint) in (types.UnionType, typing.Union) and any(
+        _takes_words(arg) for arg in get_args(hint))
 
 
 def _parse_value(key: str, text: str, hint: Any) -> Any:
@@ -298,61 +401,122 @@ def _parse_value(key: str, text: str, hint: Any) -> Any:
     try:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
-        if hint is str or get_origin(hint) is Literal:
+        if _takes_words(hint):
             return text
         raise ScenarioError(f"--set {key}={text}: expected {describe(hint)}") from None
 
 
-def apply_override(table: dict[str, Any], assignment: str) -> None:
-    """Apply one ``KEY=VALUE`` to a raw scenario table, in place."""
-    key, sep, text = assignment.partition("=")
-    key = key.strip()
-    if not sep or not key:
-        raise ScenarioError(f"--set {assignment!r}: expected KEY=VALUE, e.g. robots.count=60")
+def _key_hint(key: str, origin: str) -> Any:
     try:
-        hint = value_type_of(Scenario, key)
+        return value_type_of(Scenario, key)
     except KeyError:
-        import difflib
-
         close = difflib.get_close_matches(key, dotted_keys(Scenario), n=1)
         hint_text = f"; did you mean {close[0]!r}?" if close else ""
-        raise ScenarioError(f"--set: unknown key {key!r}{hint_text}") from None
-    value = _parse_value(key, text.strip(), hint)
+        raise ScenarioError(f"{origin}: unknown key {key!r}{hint_text}") from None
+
+
+def _assign(table: dict[str, Any], key: str, value: Any, origin: str) -> None:
     *parents, leaf = key.split(".")
     node = table
     for part in parents:
         child = node.setdefault(part, {})
         if not isinstance(child, dict):
-            raise ScenarioError(f"--set {key}: {part!r} is not a table in the scenario")
+            raise ScenarioError(f"{origin} {key}: {part!r} is not a table in the scenario")
         node = child
     node[leaf] = value
 
 
-def loads(text: str, source: str = "<string>", overrides: tuple[str, ...] = ()) -> Scenario:
+def apply_override(table: dict[str, Any], assignment: str) -> None:
+    """Apply one ``KEY=VALUE`` string (the CLI's ``--set``) to a raw scenario table."""
+    key, sep, text = assignment.partition("=")
+    key = key.strip()
+    if not sep or not key:
+        raise ScenarioError(f"--set {assignment!r}: expected KEY=VALUE, e.g. robots.count=60")
+    hint = _key_hint(key, "--set")
+    _assign(table, key, _parse_value(key, text.strip(), hint), "--set")
+
+
+#: Overrides: a mapping of dotted keys to typed values, or the CLI's ``KEY=VALUE`` strings.
+Overrides = Mapping[str, Any] | Sequence[str]
+
+
+def apply_overrides(table: dict[str, Any], overrides: Overrides) -> None:
+    """Apply ``overrides`` to a raw scenario table, in place (validated when parsed)."""
+    if isinstance(overrides, Mapping):
+        for key, value in overrides.items():
+            _key_hint(key, "override")
+            _assign(table, key, _plain(value), "override")
+        return
+    if isinstance(overrides, str):
+        overrides = (overrides,)
+    for assignment in overrides:
+        apply_override(table, assignment)
+
+
+def _plain(value: Any) -> Any:
+    """Typed override values as TOML would give them (tuples as lists, numpy as Python)."""
+    if isinstance(value, (tuple, list)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def loads(text: str, source: str = "<string>", overrides: Overrides = ()) -> Scenario:
     """Parse scenario TOML ``text``; ``source`` names it in error messages."""
     try:
         table = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise ScenarioError(f"{source}: not valid TOML: {err}") from None
-    for assignment in overrides:
-        apply_override(table, assignment)
+    apply_overrides(table, overrides)
     return parse(Scenario, table, source)
 
 
-def load(path: str | Path, overrides: tuple[str, ...] = ()) -> Scenario:
-    """Load and validate the scenario file at ``path``, then apply ``--set`` overrides."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: no such scenario file") from None
-    except IsADirectoryError:
-        raise ScenarioError(f"{path}: is a directory, expected a .toml scenario file") from None
-    except UnicodeDecodeError as err:
-        raise ScenarioError(f"{path}: not UTF-8 text (byte {err.start})") from None
-    return loads(text, str(path), overrides)
+def load(source: str | Path, overrides: Overrides = ()) -> Scenario:
+    """Load and validate a scenario file, or a bundled scenario by name, with overrides.
+
+    ``source`` is a path to a TOML file, or the name of a bundled scenario
+    (``assembly_hexagon``, ``thesis/least_squares``; ``assembly-sim list`` shows them).
+    ``overrides`` maps dotted keys to values (``{"noise.alpha1": 0.01}``) or lists the
+    CLI's ``"KEY=VALUE"`` strings; either way the result is validated as a whole.
+    """
+    from .bundled import read_scenario_text
+
+    text, origin = read_scenario_text(source)
+    return loads(text, origin, overrides)
 
 
-def with_changes(scenario: Scenario, **changes: Any) -> Scenario:
-    """A copy of ``scenario`` with top-level fields replaced (e.g. ``seed``, ``steps``)."""
-    return replace(scenario, **changes)
+def _table_value(value: Any, json_safe: bool) -> Any:
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: _table_value(getattr(value, f.name), json_safe)
+                for f in dataclasses.fields(value)
+                if getattr(value, f.name) is not None}
+    if isinstance(value, tuple):
+        return [_table_value(v, json_safe) for v in value]
+    if json_safe and isinstance(value, float) and not math.isfinite(value):
+        return str(value)  # "inf": JSON has no infinity, TOML reads it back
+    return value
+
+
+def scenario_table(scenario: Scenario, json_safe: bool = False) -> dict[str, Any]:
+    """Every key of ``scenario`` as a nested table (``None`` values left out).
+
+    ``loads`` of this table gives the same scenario back. ``json_safe`` writes infinite
+    numbers as the strings ``"inf"`` / ``"-inf"``, which JSON can hold.
+    """
+    table = _table_value(scenario, json_safe)
+    assert isinstance(table, dict)
+    return table
+
+
+def with_changes(scenario: Scenario, changes: Mapping[str, Any] | None = None,
+                 **top: Any) -> Scenario:
+    """A validated copy of ``scenario`` with keys replaced.
+
+    ``changes`` maps dotted keys to values (``{"physics.impulse_noise": 0.1}``); keyword
+    arguments replace top-level keys (``seed=3``). Unlike ``dataclasses.replace``, the
+    copy is checked as a whole, exactly as a loaded scenario is.
+    """
+    table = scenario_table(scenario)
+    apply_overrides(table, {**(changes or {}), **top})
+    return parse(Scenario, table, f"{scenario.name} (changed)")

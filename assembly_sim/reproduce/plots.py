@@ -12,7 +12,9 @@ from typing import Any
 
 import numpy as np
 
-from .runner import Result
+from ..config.scenario import load
+from ..core.results import Result
+from .experiments import ALPHA1_LEVELS, FIG38_OTHER_ALPHAS, NOISE_LEVELS
 
 __all__ = ["draw_all"]
 
@@ -142,8 +144,6 @@ def _fig3_9(res: dict[str, Result], out: Path, drawn: list[str]) -> None:
 
 
 def _fig3_10(res: dict[str, Result], out: Path, drawn: list[str]) -> None:
-    from . import load
-    from .reproduce import THESIS
 
     plt = _pyplot()
     r = res["fig3_10"]
@@ -158,7 +158,7 @@ def _fig3_10(res: dict[str, Result], out: Path, drawn: list[str]) -> None:
         bottom.plot(h["x"][:, i], h["y"][:, i], "k-", lw=0.3)
     _xy(bottom, h["x"], h["y"], np.array([], dtype=int))
     p = np.linspace(0, 2 * np.pi, 200)
-    for ob in getattr(load(THESIS / "obstacles.toml"), "obstacles", ()):
+    for ob in getattr(load("thesis/obstacles"), "obstacles", ()):
         bottom.plot(ob.x + ob.radius * np.cos(p), ob.y + ob.radius * np.sin(p), "b")
     _save(fig, out, "fig3_10.png", drawn)
 
@@ -184,7 +184,6 @@ def _fig3_11(res: dict[str, Result], out: Path, drawn: list[str]) -> None:
 
 def draw_all(res: dict[str, Result], sizes: Any, out: Path) -> list[str]:
     """Draw every figure whose runs are in ``res`` into ``out``; return the file names."""
-    from .reproduce import ALPHA1_LEVELS, FIG38_OTHER_ALPHAS, NOISE_LEVELS
 
     drawn: list[str] = []
     figures = [

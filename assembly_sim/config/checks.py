@@ -1,16 +1,20 @@
-"""Cross-key checks of a ``segbot`` scenario (called when the scenario is loaded)."""
+"""Each engine's own scenario checks, named by the engine registry.
+
+They run when a scenario is loaded and import no plant package: loading a scenario never
+loads pymunk or pyserial.
+"""
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from ..schema import ScenarioError
-from .packets import MAX_MAGNITUDE, SCALE, max_distance
+from ..core.errors import ScenarioError
+from ..core.wire import MAX_MAGNITUDE, SCALE, max_distance
 
 if TYPE_CHECKING:
-    from ..scenario import Scenario
+    from .scenario import Scenario
 
-__all__ = ["check_hardware"]
+__all__ = ["check_hardware", "check_physics"]
 
 
 def check_hardware(s: Scenario) -> None:
@@ -31,7 +35,7 @@ def check_hardware(s: Scenario) -> None:
     if s.robots.epsilon is not None:
         raise ScenarioError("robots.epsilon is not used by engine 'segbot'; eps come from "
                             "hardware.wheel_diameters_mm / hardware.nominal_diameter_mm")
-    # noise.* and control.horizon: validation.ENGINE_FEATURES rules them out for 'segbot'.
+    # noise.* and control.horizon: the registry's features rule them out for 'segbot'.
     largest = max_distance(hw.unit_m)
     if not s.control.saturation <= largest:
         raise ScenarioError(
@@ -47,3 +51,15 @@ def check_hardware(s: Scenario) -> None:
             if getattr(hw, key):
                 raise ScenarioError(f"hardware.{key} applies to the emulated fleet only; set "
                                     "hardware.emulate = true")
+
+
+def check_physics(s: Scenario) -> None:
+    """The box must be a box, and every part must start inside it."""
+    p = s.physics
+    x_min, y_min, x_max, y_max = p.box
+    if not (x_min < x_max and y_min < y_max):
+        raise ScenarioError(f"physics.box = {list(p.box)}: expected [x_min, y_min, x_max, y_max]"
+                            " with x_min < x_max and y_min < y_max")
+    for i, (x, y, _) in enumerate(p.parts):
+        if not (x_min < x < x_max and y_min < y < y_max):
+            raise ScenarioError(f"physics.parts[{i}] = [{x:g}, {y:g}, ...] is outside physics.box")

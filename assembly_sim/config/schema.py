@@ -16,11 +16,12 @@ import types
 import typing
 from typing import Any, Literal, get_args, get_origin, get_type_hints
 
-__all__ = ["ScenarioError", "bound", "describe", "dotted_keys", "parse", "value_type_of"]
+from ..core.errors import ScenarioError
 
+__all__ = [
+    "ScenarioError", "bound", "check_fields", "describe", "dotted_keys", "parse", "value_type_of",
+]
 
-class ScenarioError(ValueError):
-    """Bad user input: a one-line message meant to be printed as is (exit code 2)."""
 
 
 def bound(default: Any = dataclasses.MISSING, **limits: Any) -> Any:
@@ -148,6 +149,18 @@ def _check_limits(value: Any, meta: typing.Mapping[str, Any], key: str, source: 
     if "choices" in meta and value not in meta["choices"]:
         allowed = ", ".join(repr(c) for c in meta["choices"])
         raise ScenarioError(f"{source}: {key} = {value!r} is not allowed; allowed: {allowed}")
+
+
+def check_fields(obj: Any, prefix: str) -> None:
+    """Check every field of dataclass instance ``obj`` against its limits.
+
+    Sections call this from ``__post_init__``, so one built directly in Python is held
+    to the same bounds as one read from TOML (where :func:`parse` checked them first).
+    """
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        if f.metadata and value is not None:
+            _check_limits(value, f.metadata, f"{prefix}.{f.name}", "parameters")
 
 
 def _range(meta: typing.Mapping[str, Any]) -> str:

@@ -1,9 +1,11 @@
 """Cross-key checks of a scenario: the one place that says which keys work together.
 
 Single keys are checked by their types and bounds (``schema``); this module checks what
-only the whole scenario can tell: which engine supports which feature, and keys that must
-agree with each other. :meth:`Scenario.__post_init__` calls :func:`check_scenario`, so a
-scenario that loads is one that runs as written: no key is silently ignored.
+only the whole scenario can tell: which engine supports which feature (read from the
+engine registry), keys that must agree with each other, and the engine's own check
+(``config.checks``, named by the registry). :meth:`Scenario.__post_init__` calls
+:func:`check_scenario`, so a scenario that loads is one that runs as written: no key is
+silently ignored.
 """
 
 from __future__ import annotations
@@ -11,33 +13,22 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
-from .schema import ScenarioError
+from ..core import registry
+from ..core.errors import ScenarioError
 
 if TYPE_CHECKING:
     from .scenario import Scenario
 
-__all__ = ["ENGINE_FEATURES", "check_scenario", "features_used"]
+__all__ = ["check_scenario", "engines_supporting", "features_used"]
 
-#: Which engines support which scenario feature.
-ENGINE_FEATURES: dict[str, frozenset[str]] = {
-    "noise": frozenset({"discrete"}),
-    "control.horizon": frozenset({"discrete"}),
-    "goal.shape = 'trajectory'": frozenset({"discrete", "physics", "segbot"}),
-    "goal.shape = 'mean'": frozenset({"discrete", "segbot"}),
-    "obstacles": frozenset({"discrete", "physics", "segbot"}),
-    "calibration.enabled": frozenset({"discrete", "physics", "segbot"}),
-    "robots.turning_radius": frozenset({"discrete"}),
-}
 
-#: What else each engine offers instead, for the error message.
-_INSTEAD = {
-    ("noise", "physics"): "; use physics.impulse_noise",
-    ("noise", "segbot"): "; the emulated fleet has hardware.slip and hardware.mocap_noise",
-}
+def engines_supporting(feature: str) -> list[str]:
+    """The registry's engines that support ``feature``, sorted."""
+    return sorted(name for name, spec in registry.ENGINES.items() if feature in spec.features)
 
 
 def features_used(s: Scenario) -> list[str]:
-    """The features of :data:`ENGINE_FEATURES` that scenario ``s`` switches on."""
+    """The features of :data:`core.registry.FEATURES` that scenario ``s`` switches on."""
     used = []
     if any(vars(s.noise).values()):
         used.append("noise")
@@ -56,11 +47,11 @@ def features_used(s: Scenario) -> list[str]:
 
 def _check_engine(s: Scenario) -> None:
     used = features_used(s)
+    spec = registry.engine(s.engine)
     for feature in used:
-        engines = ENGINE_FEATURES[feature]
-        if s.engine not in engines:
-            allowed = ", ".join(repr(e) for e in sorted(engines))
-            instead = _INSTEAD.get((feature, s.engine), "")
+        if feature not in spec.features:
+            allowed = ", ".join(repr(e) for e in engines_supporting(feature))
+            instead = spec.instead.get(feature, "")
             raise ScenarioError(
                 f"{feature} is not supported by engine {s.engine!r} (only {allowed}){instead}"
             )
@@ -109,6 +100,9 @@ def _check_goals(s: Scenario) -> None:
 
 def _check_calibration(s: Scenario) -> None:
     c = s.calibration
+    if isinstance(c.initial, tuple) and len(c.initial) != s.robots.count:
+        raise ScenarioError(f"calibration.initial has {len(c.initial)} values; expected "
+                            f"robots.count = {s.robots.count}")
     if not c.enabled:
         return
     reach = c.max_distance if c.max_distance is not None else s.control.saturation
@@ -121,25 +115,11 @@ def _check_calibration(s: Scenario) -> None:
         )
 
 
-def _check_physics(s: Scenario) -> None:
-    p = s.physics
-    x_min, y_min, x_max, y_max = p.box
-    if not (x_min < x_max and y_min < y_max):
-        raise ScenarioError(f"physics.box = {list(p.box)}: expected [x_min, y_min, x_max, y_max]"
-                            " with x_min < x_max and y_min < y_max")
-    for i, (x, y, _) in enumerate(p.parts):
-        if not (x_min < x < x_max and y_min < y < y_max):
-            raise ScenarioError(f"physics.parts[{i}] = [{x:g}, {y:g}, ...] is outside physics.box")
-
-
 def check_scenario(s: Scenario) -> None:
     """Raise a one-line :class:`ScenarioError` if the keys of ``s`` do not work together."""
     _check_goals(s)
     _check_engine(s)
     _check_calibration(s)
-    if s.engine == "physics":
-        _check_physics(s)
-    if s.engine == "segbot":
-        from .hardware.config import check_hardware
-
-        check_hardware(s)
+    check = registry.engine(s.engine).check
+    if check is not None:
+        registry.resolve(check)(s)

@@ -14,7 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from .runner import Result
+from ..core.results import Result
+from .experiments import ALPHA1_LEVELS, NOISE_LEVELS
 
 __all__ = ["claims"]
 
@@ -124,7 +125,6 @@ def _levels(res: dict[str, Result], fig: str, levels: tuple[float, ...]) -> dict
 
 
 def _noise(res: dict[str, Result]) -> list[Row]:
-    from .reproduce import ALPHA1_LEVELS, NOISE_LEVELS
 
     rows: list[Row] = []
     e0 = _err(res["fig3_5"])

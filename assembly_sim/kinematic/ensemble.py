@@ -8,31 +8,16 @@ million.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from .commands import Command, Translate, Turn
+from ..config.scenario import Noise
+from ..core.commands import Command, Translate, Turn
 
 __all__ = ["KinematicEnsemble", "OdometryNoise"]
 
 
-@dataclass(frozen=True)
-class OdometryNoise:
-    """alpha1..alpha4 of eq. 3.2: rot->rot, trans->rot, trans->trans, rot->trans.
-
-    A command is a (rotation, translation, rotation) triple; each part is perturbed by a
-    zero-mean Gaussian whose variance is a weighted sum of the squared commanded parts.
-    """
-
-    alpha1: float = 0.0
-    alpha2: float = 0.0
-    alpha3: float = 0.0
-    alpha4: float = 0.0
-
-    @property
-    def is_zero(self) -> bool:
-        return not (self.alpha1 or self.alpha2 or self.alpha3 or self.alpha4)
+#: The noise model's one definition is the scenario's ``[noise]`` section.
+OdometryNoise = Noise
 
 
 class KinematicEnsemble:
@@ -90,6 +75,9 @@ class KinematicEnsemble:
             self._translate(np.asarray(command.distance, dtype=float))
         else:
             raise TypeError(f"not a command: {command!r}")
+
+    def close(self) -> None:
+        """Nothing to release: the ensemble is arrays in memory."""
 
     def _gauss(self, std: float | np.ndarray) -> np.ndarray | float:
         """eps-scaled N(0, std^2) draws of the state's shape (0 without drawing if std == 0)."""

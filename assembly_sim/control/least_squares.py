@@ -29,8 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .commands import Command, Translate, Turn
-from .policy import Observation
+from ..core.commands import Command, Translate, Turn
+from ..core.contracts import Observation
 
 __all__ = ["OpenLoopPolicy", "Plan", "controllability_matrix", "plan"]
 
@@ -115,25 +115,19 @@ class OpenLoopPolicy:
     def reset(self) -> None:
         """Forget the plan; the next ``act`` plans again from its observation."""
         self.plan = None
-        self._index = 0
-        self._next_is_turn = True
 
-    @property
-    def next_is_turn(self) -> bool:
-        return self._next_is_turn
-
-    def act(self, obs: Observation) -> Command:
-        """``Turn(phi)`` and ``Translate(u_j)`` alternately, turn first."""
+    def act(self, obs: Observation) -> Command | None:
+        """Control step k: ``Turn(phi)``, then ``Translate(u_k)`` (0 past the horizon)."""
         if self.plan is None:
             if np.ndim(obs.x) != 1:
                 raise ValueError("least-squares planning takes one ensemble, shape (n,)")
             self.plan = plan(obs, self.eps_estimate, self.turn, self.horizon)
-        if self._next_is_turn:
-            self._next_is_turn = False
+        if obs.stage == 0:
             return Turn(self.turn)
-        self._next_is_turn = True
-        j, self._index = self._index, self._index + 1
-        return Translate(float(self.plan.u[j]) if j < self.horizon else 0.0)
+        if obs.stage > 1:
+            return None
+        j = obs.step - 1
+        return Translate(float(self.plan.u[j]) if 0 <= j < self.horizon else 0.0)
 
     def report(self) -> dict[str, float | int]:
         """Summary entries: ``condition_number``, ``control_effort``, ``rank``, ..."""

@@ -17,13 +17,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .commands import Command
-from .kinematic import KinematicEnsemble
-from .plant import Plant
+from ..core.commands import Command
+from ..core.contracts import Plant, Poses
+from .ensemble import KinematicEnsemble
 
 __all__ = ["CentreOfRotation", "TurningRadiusVehicles", "to_centre", "to_vehicle"]
 
-Poses = tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
 def to_centre(x: np.ndarray, y: np.ndarray, theta: np.ndarray, radius: float) -> Poses:
@@ -60,6 +59,9 @@ class TurningRadiusVehicles:
     def execute(self, command: Command) -> None:
         self.centres.execute(command)
 
+    def close(self) -> None:
+        self.centres.close()
+
 
 class CentreOfRotation:
     """A view of ``plant`` whose observed poses are the robots' centres of rotation."""
@@ -73,3 +75,6 @@ class CentreOfRotation:
 
     def execute(self, command: Command) -> None:
         self.plant.execute(command)
+
+    def close(self) -> None:
+        self.plant.close()

@@ -11,7 +11,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .scenario import Formation
+from ..config.scenario import Formation
 
 __all__ = ["box", "circle", "formation_points", "grid", "line", "word", "word_outline"]
 

@@ -24,10 +24,14 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .commands import Command
-from .policy import Observation
+from ..control.ensemble import TranslationHook, apply_hooks
+from ..core.commands import Command, Translate
+from ..core.contracts import EpsilonBelief, Observation, Policy
 
-__all__ = ["ClearanceMonitor", "ObstacleAvoidance", "clearance", "path_clearance", "repulsion"]
+__all__ = [
+    "AvoidingPolicy", "ClearanceMonitor", "ObstacleAvoidance", "clearance", "path_clearance",
+    "repulsion",
+]
 
 
 def clearance(x: np.ndarray, y: np.ndarray, centres: np.ndarray, radii: np.ndarray) -> np.ndarray:
@@ -129,6 +133,31 @@ class ObstacleAvoidance:
             push = np.sign(push) * np.minimum(np.abs(u), np.abs(push))
         # repulsions of +inf and -inf at once: nowhere to go (the MATLAB's NaN case)
         return np.where(np.isnan(push), 0.0, u - push)
+
+
+class AvoidingPolicy:
+    """Any policy, with its translations adjusted by avoidance hooks and re-saturated.
+
+    Turns pass unchanged; a ``Translate(u)`` becomes ``Translate(hooks(u))`` saturated to
+    ``saturation`` (and ``u >= 0`` if ``unidirectional``), exactly as the ensemble policy
+    applies its own ``translation_hooks``.
+    """
+
+    def __init__(self, inner: Policy, hooks: tuple[TranslationHook, ...],
+                 belief: EpsilonBelief, saturation: float, unidirectional: bool) -> None:
+        self.inner, self.hooks, self.belief = inner, tuple(hooks), belief
+        self.saturation, self.unidirectional = float(saturation), bool(unidirectional)
+
+    def reset(self) -> None:
+        self.inner.reset()
+
+    def act(self, obs: Observation) -> Command | None:
+        command = self.inner.act(obs)
+        if not isinstance(command, Translate):
+            return command
+        u = apply_hooks(obs, np.asarray(command.distance, dtype=float), self.belief.estimate,
+                        self.hooks, self.saturation, self.unidirectional)
+        return Translate(float(u) if u.ndim == 0 else u)
 
 
 class ClearanceMonitor:

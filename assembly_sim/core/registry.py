@@ -1,0 +1,108 @@
+"""The engine registry: the one table that names every engine.
+
+Each entry says where the engine's code is (a ``"module:function"`` string, resolved only
+when a run needs it, as Gymnasium's registry does), which scenario features it supports,
+and which cross-key check its scenarios get. Validation, the run loop, the CLI and the
+renderer all read this table; an engine's name appears nowhere else. Resolving the check
+imports no plant package, so loading a scenario never loads pymunk, scipy or pyserial.
+
+Adding an engine is one module with a builder plus one entry here.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+__all__ = ["DEFAULT_ENGINE", "ENGINES", "FEATURES", "EngineSpec", "engine", "resolve"]
+
+#: Every scenario feature an engine may or may not support (see ``config.validation``).
+FEATURES = (
+    "noise",
+    "control.horizon",
+    "goal.shape = 'trajectory'",
+    "goal.shape = 'mean'",
+    "obstacles",
+    "calibration.enabled",
+    "robots.turning_radius",
+)
+
+
+@dataclass(frozen=True)
+class EngineSpec:
+    """One engine.
+
+    Attributes
+    ----------
+    name : the scenario's ``engine`` value.
+    entry : ``"module:function"``. For ``kind = "commands"`` it is
+        ``build(scenario, rng) -> core.contracts.Setup``, driven command by command by
+        the run loop; for ``kind = "trace"`` it is ``trace(scenario, rng) -> Trace``, an
+        engine that integrates in its own loop (continuous time).
+    features : the :data:`FEATURES` it supports.
+    check : ``"module:function"`` of its own scenario check, ``check(scenario)`` raising
+        ``ScenarioError``; it must import no plant package.
+    instead : per unsupported feature, what this engine offers instead (error hint).
+    time_axis : what one sample of its error curves is, for axis labels.
+    description : one line for ``assembly-sim list`` and the README.
+    """
+
+    name: str
+    entry: str
+    kind: Literal["commands", "trace"] = "commands"
+    features: frozenset[str] = frozenset()
+    check: str | None = None
+    instead: Mapping[str, str] = field(default_factory=dict)
+    time_axis: str = "control step"
+    description: str = ""
+
+    def load(self) -> Callable[..., Any]:
+        """The engine's entry point (imports its package)."""
+        return resolve(self.entry)
+
+
+def resolve(reference: str) -> Callable[..., Any]:
+    """The object named by ``"package.module:attribute"``."""
+    module, _, attribute = reference.partition(":")
+    return getattr(importlib.import_module(module), attribute)  # type: ignore[no-any-return]
+
+
+_ALL_GOALS = frozenset({"goal.shape = 'trajectory'", "obstacles", "calibration.enabled"})
+
+ENGINES: dict[str, EngineSpec] = {
+    spec.name: spec
+    for spec in (
+        EngineSpec(
+            "discrete", "assembly_sim.kinematic.engine:build_discrete",
+            features=frozenset(FEATURES),
+            description="kinematic unicycles, eq. 2.15 with odometry noise (numpy)",
+        ),
+        EngineSpec(
+            "continuous", "assembly_sim.kinematic.continuous:continuous_trace", kind="trace",
+            time_axis="solver sample",
+            description="continuous-time unicycles, eq. 2.9 / 2.10 (scipy RK45)",
+        ),
+        EngineSpec(
+            "physics", "assembly_sim.physics.engine:build_physics",
+            features=_ALL_GOALS, check="assembly_sim.config.checks:check_physics",
+            instead={"noise": "; use physics.impulse_noise"},
+            description="pymunk world: disc robots push parts by impulses (Box2D demo)",
+        ),
+        EngineSpec(
+            "segbot", "assembly_sim.hardware.engine:build_segbot",
+            features=_ALL_GOALS | {"goal.shape = 'mean'"},
+            check="assembly_sim.config.checks:check_hardware",
+            instead={"noise": "; the emulated fleet has hardware.slip and hardware.mocap_noise"},
+            description="Segbot robots over serial radio with mocap feedback, or emulated",
+        ),
+    )
+}
+
+DEFAULT_ENGINE = "discrete"
+
+
+def engine(name: str) -> EngineSpec:
+    """The registry entry of engine ``name`` (``KeyError`` if there is none)."""
+    return ENGINES[name]

@@ -1,0 +1,1 @@
+"""Package data: the bundled scenarios and goldens (mapped in pyproject.toml)."""

@@ -1,0 +1,1 @@
+"""``assembly-sim reproduce``: the thesis' experiments, figures and a claim-by-claim report."""

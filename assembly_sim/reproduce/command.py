@@ -1,0 +1,124 @@
+"""``assembly-sim reproduce``: run the thesis' experiments, draw its figures, check its claims.
+
+:mod:`.experiments` lists the runs (bundled scenarios plus typed overrides) and runs them,
+:mod:`.claims` turns the results into one row per thesis claim, :mod:`.plots` (the only
+matplotlib user here) draws one PNG per figure, and :func:`reproduce` writes ``report.md``
+and ``report.json``.
+
+Sizes: the default uses the thesis' sizes (n = 1000 / 2000 robots to t = 1e5 in
+continuous time, 10 000 / 20 000 discrete steps); ``quick`` shrinks them for a look in
+seconds, and its claims are then checked on the small runs.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Callable
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+from ..config.schema import ScenarioError
+from .claims import claims
+from .experiments import Sizes, experiments, run_experiments
+
+__all__ = ["reproduce"]
+
+def _markdown(rows: list[dict[str, Any]], meta: dict[str, Any]) -> str:
+    mark = {True: "yes", False: "**no**", None: "not run"}
+    lines = [
+        "# Reproduction of the thesis' kinematic figures",
+        "",
+        f"Mode: {'quick (reduced sizes)' if meta['quick'] else 'full thesis sizes'}; "
+        f"{meta['runs']} runs in {meta['wall_seconds']:.1f} s with {meta['jobs']} process(es).",
+        "Error = mean squared robot-to-goal distance for discrete runs (what the thesis' "
+        "MATLAB plots), mean distance for continuous runs; V = eq. 2.11. 'tail' = median "
+        "over the last 10 % of the samples. Order-of-magnitude claims count as reproduced "
+        "within 3 decades.",
+        "",
+        "| figure | thesis claim | measured | reproduced |",
+        "| --- | --- | --- | --- |",
+    ]
+    for r in rows:
+        lines.append(f"| {r['figure']} | {r['claim']} | {r['measured']} | "
+                     f"{mark[r['reproduced']]} |")
+    agree = sum(r["reproduced"] is True for r in rows)
+    lines += ["", f"{agree} of {len(rows)} claims reproduced.", ""]
+    if meta["failed_runs"]:
+        lines += ["Runs that failed (their claims are marked 'not run'):", ""]
+        lines += [f"- `{key}`: {why}" for key, why in meta["failed_runs"].items()]
+    lines += ["",
+              "Figures: " + ", ".join(f"[{f}]({f})" for f in meta["figures"]), ""]
+    return "\n".join(lines)
+
+
+def reproduce(
+    out: str | Path, *, quick: bool = False, jobs: int | None = None,
+    figures: bool = True, progress: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """Run everything, write ``out``/report.md, report.json and fig*.png; return the report."""
+    out = Path(out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except (FileExistsError, NotADirectoryError):
+        raise ScenarioError(f"--out {out}: exists and is not a directory") from None
+    began = time.perf_counter()
+    jobs = jobs if jobs is not None else min(4, os.cpu_count() or 1)
+    sizes = Sizes.pick(quick)
+    exps = experiments(sizes)
+    results, failed = run_experiments(exps, jobs, progress)
+    rows = claims(results, sizes, failed)
+    drawn: list[str] = []
+    if figures:
+        from .plots import draw_all
+
+        drawn = draw_all(results, sizes, out)
+    meta = {"quick": quick, "jobs": jobs, "runs": len(exps), "figures": drawn,
+            "failed_runs": failed, "wall_seconds": round(time.perf_counter() - began, 1)}
+    report = {
+        **meta,
+        "sizes": asdict(sizes),
+        "claims": rows,
+        "runs_detail": {
+            e.key: {"scenario": e.name, "overrides": dict(e.overrides),
+                    "wall_seconds": results[e.key].summary["wall_seconds"]}
+            for e in exps if e.key in results
+        },
+    }
+    (out / "report.json").write_text(json.dumps(report, indent=1) + "\n", encoding="utf-8")
+    (out / "report.md").write_text(_markdown(rows, meta), encoding="utf-8")
+    return report
+
+
+def cmd_reproduce(args: Any) -> int:
+    """``assembly-sim reproduce --out DIR [--quick] [--jobs N]``."""
+    import sys
+
+    if args.jobs is not None and args.jobs < 1:
+        raise ScenarioError(f"--jobs {args.jobs}: expected a whole number >= 1")
+
+    def say(key: str) -> None:
+        if not args.quiet:
+            print(f"  done {key}", file=sys.stderr, flush=True)
+
+    report = reproduce(args.out, quick=args.quick, jobs=args.jobs, progress=say)
+    agree = sum(r["reproduced"] is True for r in report["claims"])
+    if not args.quiet:
+        print(f"reproduce: {agree} of {len(report['claims'])} claims reproduced, "
+              f"{len(report['figures'])} figures, {report['wall_seconds']:.1f} s; "
+              f"wrote {args.out}/report.md")
+    return 0
+
+
+def add_reproduce_command(sub: Any) -> None:
+    """Register the ``reproduce`` subcommand on the CLI's subparsers."""
+    p = sub.add_parser("reproduce", help="run the thesis' experiments; write figures and a "
+                       "claim-by-claim report")
+    p.add_argument("--out", required=True, metavar="DIR", help="where report.md and PNGs go")
+    p.add_argument("--quick", action="store_true", help="reduced sizes (seconds, not minutes)")
+    p.add_argument("--jobs", type=int, metavar="N",
+                   help="parallel processes (default: up to 4, one per CPU)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=cmd_reproduce)

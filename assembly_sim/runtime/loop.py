@@ -1,0 +1,317 @@
+"""The run loop: observe, let the policy pick one command at a time, let the plant execute.
+
+:class:`Run` is the one steppable object every front end drives: ``run()`` and the CLI,
+the Gymnasium environment, the live view and the hardware modes. It builds the engine's
+:class:`core.contracts.Setup` through the registry, makes the run's only random generator
+from the scenario's seed, records what was actually sent, and closes the plant however
+the run ends. It knows nothing of turn/translate order: a control step is whatever
+commands the policy returns before it returns None.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import numpy as np
+
+from ..config.scenario import Record, Scenario
+from ..control.laws import lyapunov, mean_distance, mean_squared
+from ..core import registry
+from ..core.commands import Command, Translate, Turn
+from ..core.contracts import Observation, Policy, Setup
+from ..core.errors import RunError
+from ..core.results import Result, Trace
+from .summary import finish
+
+__all__ = ["MAX_COMMANDS_PER_STEP", "Progress", "Run", "build", "run", "run_commands",
+           "sample_steps"]
+
+Progress = Callable[[int], None]
+
+#: A policy that has not ended its control step after this many commands never will.
+MAX_COMMANDS_PER_STEP = 1000
+
+
+def sample_steps(steps: int, samples: int) -> np.ndarray:
+    """At most ``samples`` control steps in 0..steps, first and last always included."""
+    return np.unique(np.linspace(0, steps, min(samples, steps + 1)).round().astype(int))
+
+
+def build(scenario: Scenario, rng: np.random.Generator, policy: Policy | None = None) -> Setup:
+    """The engine's ``Setup`` for ``scenario`` (its package is imported only now).
+
+    ``policy``, if given, replaces the engine's own; the plant-agnostic features (obstacle
+    avoidance, calibration) still apply around it.
+    """
+    spec = registry.engine(scenario.engine)
+    if spec.kind != "commands":
+        raise ValueError(f"engine {spec.name!r} runs its own loop; use run(scenario)")
+    builder = spec.load()
+    return builder(scenario, rng, policy=policy)  # type: ignore[no-any-return]
+
+
+class _Recorder:
+    """The history of a run: error curves at sampled steps, pose samples, commands sent."""
+
+    def __init__(self, setup: Setup, steps: int, error_samples: int, poses_every: int) -> None:
+        self.setup, self.steps, self.poses_every = setup, steps, poses_every
+        self.error_at = set(sample_steps(steps, error_samples).tolist())
+        self.errors: dict[str, list[float]] = {"step": [], "md": [], "msd": [], "v": []}
+        self.poses: dict[str, list[Any]] = {k: [] for k in
+                                            ("pose_step", "x", "y", "theta", "goal_x", "goal_y")}
+        self.extras: dict[str, list[np.ndarray]] = {}
+        self.sent: dict[str, list[Any]] = {"step": [], "kind": [], "value": []}
+        self.u: list[Any] = []
+
+    def sample(self, k: int, goal: np.ndarray) -> None:
+        setup = self.setup
+        x, y, theta = setup.plant.poses()
+        if k in self.error_at:
+            dx, dy = x - goal[..., 0], y - goal[..., 1]
+            self.errors["step"].append(k)
+            self.errors["md"].append(float(mean_distance(dx, dy)))
+            self.errors["msd"].append(float(mean_squared(dx, dy)))
+            self.errors["v"].append(float(lyapunov(dx, dy, setup.eps)))
+        if k == 0 or k == self.steps or (self.poses_every and k % self.poses_every == 0):
+            for key, value in (("x", x), ("y", y), ("theta", theta)):
+                self.poses[key].append(np.array(value))
+            self.poses["goal_x"].append(np.array(goal[..., 0]))
+            self.poses["goal_y"].append(np.array(goal[..., 1]))
+            self.poses["pose_step"].append(k)
+            if setup.snapshot is not None:
+                for key, value in setup.snapshot(k).items():
+                    self.extras.setdefault(key, []).append(np.array(value))
+
+    def command(self, k: int, command: Command) -> None:
+        self.sent["step"].append(k)
+        if isinstance(command, Turn):
+            self.sent["kind"].append(0)
+            self.sent["value"].append(command.angle)
+        else:
+            self.sent["kind"].append(1)
+            self.sent["value"].append(command.distance)
+
+    def end_step(self, translation: Any) -> None:
+        self.u.append(translation)
+
+    def history(self) -> dict[str, np.ndarray]:
+        history = {
+            "error_step": np.array(self.errors["step"], dtype=int),
+            "mean_distance": np.array(self.errors["md"]),
+            "mean_squared_distance": np.array(self.errors["msd"]),
+            "lyapunov": np.array(self.errors["v"]),
+            "u": np.array(self.u, dtype=float),
+            "command_step": np.array(self.sent["step"], dtype=int),
+            "command_kind": np.array(self.sent["kind"], dtype=np.int8),
+            "command_value": np.array(self.sent["value"], dtype=float),
+        }
+        history.update({key: np.array(value) for key, value in self.poses.items()})
+        history.update({key: np.array(value) for key, value in self.extras.items()})
+        return history
+
+
+class Run:
+    """A run of ``scenario`` that advances one control step at a time.
+
+    ``reset()`` builds the plant (a fresh generator from the scenario's seed) and returns
+    the first observation; ``step()`` runs one control step and returns the observation
+    after it; ``close()`` releases the plant. Iterating runs the remaining steps, so the
+    whole loop is ``for _ in run: pass``. Use it as a context manager to close on error.
+
+    Parameters
+    ----------
+    scenario : a validated scenario of an engine that executes commands.
+    policy : a policy of your own (``reset()`` and ``act(observation)``), replacing the
+        engine's; obstacle avoidance and calibration still apply around it.
+    progress : called with the control step after each step.
+    setup : a prebuilt setup to drive instead of building one from ``scenario``.
+    """
+
+    def __init__(self, scenario: Scenario, *, policy: Policy | None = None,
+                 progress: Progress | None = None, setup: Setup | None = None) -> None:
+        self.scenario = scenario
+        self.policy_override = policy
+        self.progress = progress
+        self.setup: Setup | None = setup
+        self._prebuilt = setup is not None
+        self.steps = scenario.steps
+        self.k = 0
+        self._recorder: _Recorder | None = None
+        self._closed = False
+        self.began = time.perf_counter()
+
+    # -- the steppable interface -------------------------------------------------------
+    def reset(self) -> Observation:
+        """Build the plant and policy and record step 0; returns the first observation."""
+        if self._recorder is not None and not self._prebuilt:
+            self.close()
+            self.setup = None
+        if self.setup is None:
+            rng = np.random.default_rng(self.scenario.seed)
+            self.setup = build(self.scenario, rng, self.policy_override)
+        self._closed = False
+        record = self.scenario.record
+        self._recorder = _Recorder(self.setup, self.steps, record.error_samples,
+                                   record.poses_every)
+        self.k = 0
+        self.began = time.perf_counter()
+        self.setup.policy.reset()
+        goal = self.goals()
+        self._recorder.sample(0, goal)
+        return self.observe(goal)
+
+    @property
+    def done(self) -> bool:
+        """True once all ``scenario.steps`` control steps have run."""
+        return self.k >= self.steps
+
+    def goals(self) -> np.ndarray:
+        """The goals ``(n, 2)`` of the current control step."""
+        setup = self._setup()
+        return setup.goals.at(self.k, setup.plant.poses())
+
+    def observe(self, goal: np.ndarray | None = None, stage: int = 0) -> Observation:
+        """What the policy sees now."""
+        setup = self._setup()
+        x, y, theta = setup.plant.poses()
+        goal = self.goals() if goal is None else goal
+        parts = setup.parts() if setup.parts is not None else None
+        return Observation(x, y, theta, goal[..., 0], goal[..., 1], step=self.k,
+                           stage=stage, parts=parts)
+
+    def step(self, policy: Policy | None = None) -> Observation:
+        """Run one control step (the commands ``policy`` or the run's policy returns)."""
+        setup, recorder = self._setup(), self._recorder
+        if recorder is None:
+            raise RuntimeError("call reset() before step()")
+        if self.done:
+            raise RuntimeError(f"the run is over: all {self.steps} steps have run")
+        policy = policy or setup.policy
+        self.k += 1
+        k = self.k
+        goal = self.goals()
+        translation: Any = 0.0
+        for stage in range(MAX_COMMANDS_PER_STEP + 1):
+            obs = self.observe(goal, stage)
+            command = policy.act(obs)
+            if command is None:
+                break
+            if stage == MAX_COMMANDS_PER_STEP:
+                raise RunError(f"step {k}: the policy sent {MAX_COMMANDS_PER_STEP} commands "
+                               "without ending the control step (act must return None)")
+            self.execute(command)
+            if isinstance(command, Translate):
+                translation = translation + command.distance
+        recorder.end_step(translation)
+        recorder.sample(k, goal)
+        if self.progress is not None:
+            self.progress(k)
+        return self.observe(goal, 0)
+
+    def execute(self, command: Command) -> None:
+        """Send one command to the plant (and to the step observers), and record it."""
+        setup, recorder = self._setup(), self._recorder
+        if not isinstance(command, (Turn, Translate)):
+            raise RunError(f"step {self.k}: the policy returned {command!r}, not a Turn, a "
+                           "Translate or None")
+        before = None
+        if setup.observers:  # plants may update their pose arrays in place: copy first
+            x, y, theta = setup.plant.poses()
+            before = (np.array(x), np.array(y), np.array(theta))
+        setup.plant.execute(command)
+        if recorder is not None:
+            recorder.command(self.k, command)
+        if before is not None:
+            after = setup.plant.poses()
+            for observer in setup.observers:
+                observer(command, before, after)
+
+    def close(self) -> None:
+        """Release the plant (ports, sockets); safe to call more than once."""
+        if self.setup is not None and not self._closed:
+            self._closed = True
+            self.setup.plant.close()
+
+    def __enter__(self) -> Run:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __iter__(self) -> Iterator[Observation]:
+        if self._recorder is None:
+            self.reset()
+        while not self.done:
+            yield self.step()
+
+    # -- what the run leaves behind ----------------------------------------------------
+    def history(self) -> dict[str, np.ndarray]:
+        if self._recorder is None:
+            raise RuntimeError("call reset() first")
+        return self._recorder.history()
+
+    def trace(self) -> Trace:
+        """The final poses, goals, history and the engine's report."""
+        setup = self._setup()
+        x, y, theta = setup.plant.poses()
+        goal = self.goals()
+        return Trace(self.history(), np.array(x), np.array(y), np.array(theta), goal,
+                     setup.eps, self.k, setup.report())
+
+    def result(self) -> Result:
+        """The run as a :class:`Result` (summary and history), at whatever step it is."""
+        return finish(self.scenario, self.trace(), self.began)
+
+    def _setup(self) -> Setup:
+        if self.setup is None:
+            raise RuntimeError("call reset() first")
+        return self.setup
+
+    def __repr__(self) -> str:
+        return (f"Run({self.scenario.name!r}, engine={self.scenario.engine!r}, "
+                f"step={self.k}/{self.steps})")
+
+
+def run_commands(setup: Setup, steps: int, *, error_samples: int = 2000, poses_every: int = 0,
+                 progress: Progress | None = None) -> dict[str, np.ndarray]:
+    """Drive a prebuilt ``setup`` for ``steps`` control steps; returns the history.
+
+    The history holds ``error_step``, ``mean_distance``, ``mean_squared_distance`` and
+    ``lyapunov`` at the sampled steps; ``pose_step``, ``x``, ``y``, ``theta``,
+    ``goal_x``, ``goal_y`` (pose samples x robots) every ``poses_every`` steps (plus the
+    first and last); ``u``, the translation of every step; and the commands sent
+    (``command_step``, ``command_kind`` 0 = turn / 1 = translate, ``command_value``).
+    """
+    scenario = Scenario(name="setup", steps=steps,
+                        record=Record(error_samples=max(2, error_samples),
+                                      poses_every=poses_every))
+    driver = Run(scenario, setup=setup, progress=progress)
+    driver.steps = steps
+    driver.reset()
+    for _ in driver:
+        pass
+    return driver.history()
+
+
+def run(scenario: Scenario, *, policy: Policy | None = None,
+        progress: Progress | None = None) -> Result:
+    """Run ``scenario`` to the end; deterministic for a given scenario and seed.
+
+    ``policy`` replaces the engine's own (see :class:`Run`); engines that integrate in
+    their own loop (continuous time) take none.
+    """
+    spec = registry.engine(scenario.engine)
+    if spec.kind == "trace":
+        if policy is not None:
+            raise ValueError(f"engine {spec.name!r} integrates its own control law; it takes "
+                             "no policy")
+        began = time.perf_counter()
+        trace = spec.load()(scenario, np.random.default_rng(scenario.seed))
+        return finish(scenario, trace, began)
+    with Run(scenario, policy=policy, progress=progress) as loop:
+        for _ in loop:
+            pass
+        return loop.result()
+

@@ -1,0 +1,1 @@
+"""The bundled scenarios (installed as the package data ``assembly_sim.data.scenarios``)."""

@@ -1,0 +1,1 @@
+"""Golden final poses (installed as the package data ``assembly_sim.data.goldens``)."""

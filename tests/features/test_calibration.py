@@ -11,7 +11,7 @@ from assembly_sim.control.ensemble import EnsemblePolicy
 from assembly_sim.core.commands import Translate, Turn
 from assembly_sim.features.calibration import OnlineCalibration, calibrate
 
-from .conftest import SCENARIOS
+from ..conftest import SCENARIOS
 
 CALIBRATION = SCENARIOS / "thesis" / "calibration.toml"
 

@@ -9,7 +9,7 @@ import pytest
 from assembly_sim.config.bundled import bundled_names
 from assembly_sim.config.scenario import ScenarioError, load, loads
 
-from .conftest import SCENARIOS
+from ..conftest import SCENARIOS
 
 BASE = 'name = "t"\n'
 

@@ -6,7 +6,7 @@ import pytest
 
 from assembly_sim.config.scenario import Robots, ScenarioError, load
 
-from .conftest import SCENARIOS
+from ..conftest import SCENARIOS
 
 HEXAGON = SCENARIOS / "assembly_hexagon.toml"
 RI = SCENARIOS / "thesis" / "robotics_to_illinois.toml"

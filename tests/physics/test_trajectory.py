@@ -11,7 +11,7 @@ from assembly_sim.config.scenario import load
 from assembly_sim.goals.trajectory import Arc, GoalPlan, Hold, MoveBy, MoveTo, Phase
 from assembly_sim.physics.engine import build_physics
 
-from .conftest import SCENARIOS
+from ..conftest import SCENARIOS
 
 # -- the thesis demo, from Assemble's constructor: the reference the TOML plan is checked against
 

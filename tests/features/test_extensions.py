@@ -8,7 +8,7 @@ import pytest
 
 from assembly_sim import load, run
 
-from .conftest import SCENARIOS
+from ..conftest import SCENARIOS
 
 EXTRA_KEYS = {
     "obstacles": {"min_obstacle_clearance"},

@@ -14,7 +14,7 @@ from assembly_sim.core.commands import Turn
 from assembly_sim.features.obstacles import ObstacleAvoidance, path_clearance, repulsion
 from assembly_sim.goals.formations import formation_points
 
-from .conftest import SCENARIOS
+from ..conftest import SCENARIOS
 
 OBSTACLES = SCENARIOS / "thesis" / "obstacles.toml"
 CENTRES = np.array([[75.0, 120.0], [325.0, 120.0]])

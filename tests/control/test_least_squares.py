@@ -10,7 +10,7 @@ from assembly_sim.control.least_squares import controllability_matrix
 from assembly_sim.core.commands import Translate, Turn
 from assembly_sim.kinematic.ensemble import KinematicEnsemble
 
-from .conftest import SCENARIOS
+from ..conftest import SCENARIOS
 
 LS = SCENARIOS / "thesis" / "least_squares.toml"
 

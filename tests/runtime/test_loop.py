@@ -9,7 +9,7 @@ import sys
 import assembly_sim
 from assembly_sim import load, run
 
-from .conftest import ROOT, SCENARIOS
+from ..conftest import ROOT, SCENARIOS
 
 THESIS = SCENARIOS / "thesis"
 

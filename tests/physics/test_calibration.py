@@ -6,7 +6,7 @@ import numpy as np
 
 from assembly_sim import load, run
 
-from .conftest import SCENARIOS
+from ..conftest import SCENARIOS
 
 
 def test_online_calibration_learns_each_robots_slide_in_the_physics_world():

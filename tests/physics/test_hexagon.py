@@ -13,7 +13,7 @@ import pytest
 
 from assembly_sim import load, run
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SCENARIO = ROOT / "scenarios" / "assembly_hexagon.toml"
 
 #: runs the CLI in-process and fails if matplotlib got imported on the way

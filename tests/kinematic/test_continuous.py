@@ -11,7 +11,7 @@ import pytest
 from assembly_sim import ScenarioError, load, run
 from assembly_sim.kinematic.continuous import ensemble_rhs, log_times, turn_rate
 
-from .conftest import SCENARIOS
+from ..conftest import SCENARIOS
 
 THESIS = SCENARIOS / "thesis"
 SMALL = ("robots.count=40", "continuous.t_end=200", "continuous.samples=100")

@@ -20,7 +20,7 @@ from assembly_sim.hardware.mocap import UdpMocapReceiver, UdpMocapSender
 from assembly_sim.hardware.packets import parse_packet, quantize
 from assembly_sim.runtime.loop import build, run_commands
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 BOX = ROOT / "scenarios" / "segbot_box.toml"
 EPS = np.array([102.0, 108.0, 127.0, 152.0]) / 101.6
 

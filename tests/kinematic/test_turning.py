@@ -17,7 +17,7 @@ from assembly_sim.kinematic.turning import (
 )
 from assembly_sim.runtime.loop import build, run_commands
 
-from .conftest import SCENARIOS
+from ..conftest import SCENARIOS
 
 TURNING = SCENARIOS / "thesis" / "turning_radius.toml"
 

@@ -10,7 +10,7 @@ from assembly_sim.config.scenario import ScenarioError, loads
 from assembly_sim.goals.fixed import goals_for
 from assembly_sim.goals.tracking import EnsembleMean, Polyline
 
-from .conftest import SCENARIOS
+from ..conftest import SCENARIOS
 
 THESIS = SCENARIOS / "thesis"
 

@@ -232,7 +232,7 @@ _GROUPS = (
 
 
 def claims(res: dict[str, Result], sizes: Any, failed: dict[str, str] | None = None) -> list[Row]:
-    """Every claim row, in figure order; a group whose runs failed gets one 'not run' row."""
+    """Every claim row, in figure order; a group whose runs failed gets one failed row."""
     n1, n2 = sizes.continuous_n
     rows: list[Row] = []
     for figure, what, group in _GROUPS:

@@ -27,12 +27,15 @@ from .experiments import Sizes, experiments, run_experiments
 __all__ = ["reproduce"]
 
 def _markdown(rows: list[dict[str, Any]], meta: dict[str, Any]) -> str:
-    mark = {True: "yes", False: "**no**", None: "not run"}
+    mark = {True: "yes", False: "**no**", None: "**failed** (run did not finish)"}
+    failed = meta["failed_runs"]
     lines = [
         "# Reproduction of the thesis' kinematic figures",
         "",
         f"Mode: {'quick (reduced sizes)' if meta['quick'] else 'full thesis sizes'}; "
-        f"{meta['runs']} runs in {meta['wall_seconds']:.1f} s with {meta['jobs']} process(es).",
+        f"{meta['runs']} runs in {meta['wall_seconds']:.1f} s with {meta['jobs']} process(es); "
+        + (f"**{len(failed)} of {meta['runs']} runs failed** (listed below)." if failed
+           else "no run failed."),
         "Error = mean squared robot-to-goal distance for discrete runs (what the thesis' "
         "MATLAB plots), mean distance for continuous runs; V = eq. 2.11. 'tail' = median "
         "over the last 10 % of the samples. Order-of-magnitude claims count as reproduced "
@@ -46,8 +49,8 @@ def _markdown(rows: list[dict[str, Any]], meta: dict[str, Any]) -> str:
                      f"{mark[r['reproduced']]} |")
     agree = sum(r["reproduced"] is True for r in rows)
     lines += ["", f"{agree} of {len(rows)} claims reproduced.", ""]
-    if meta["failed_runs"]:
-        lines += ["Runs that failed (their claims are marked 'not run'):", ""]
+    if failed:
+        lines += ["Runs that failed (their claims are marked failed):", ""]
         lines += [f"- `{key}`: {why}" for key, why in meta["failed_runs"].items()]
     lines += ["",
               "Figures: " + ", ".join(f"[{f}]({f})" for f in meta["figures"]), ""]
@@ -105,10 +108,16 @@ def cmd_reproduce(args: Any) -> int:
 
     report = reproduce(args.out, quick=args.quick, jobs=args.jobs, progress=say)
     agree = sum(r["reproduced"] is True for r in report["claims"])
+    failed = report["failed_runs"]
     if not args.quiet:
         print(f"reproduce: {agree} of {len(report['claims'])} claims reproduced, "
               f"{len(report['figures'])} figures, {report['wall_seconds']:.1f} s; "
               f"wrote {args.out}/report.md")
+    if failed:
+        key, why = next(iter(failed.items()))
+        print(f"reproduce: {len(failed)} of {report['runs']} runs failed; first: {key}: {why}",
+              file=sys.stderr)
+        return 3
     return 0
 
 

@@ -112,12 +112,19 @@ class _Recorder:
         return history
 
 
+def _detached(obs: Observation) -> Observation:
+    """A copy of ``obs`` that later steps cannot change (plants update arrays in place)."""
+    parts = None if obs.parts is None else np.array(obs.parts)
+    return Observation(np.array(obs.x), np.array(obs.y), np.array(obs.theta),
+                       np.array(obs.goal_x), np.array(obs.goal_y), obs.step, obs.stage, parts)
+
+
 class Run:
     """A run of ``scenario`` that advances one control step at a time.
 
     ``reset()`` builds the plant (a fresh generator from the scenario's seed) and returns
     the first observation; ``step()`` runs one control step and returns the observation
-    after it; ``close()`` releases the plant. Iterating runs the remaining steps, so the
+    after it (both are copies, safe to keep); ``close()`` releases the plant. Iterating runs the remaining steps, so the
     whole loop is ``for _ in run: pass``. Use it as a context manager to close on error.
 
     Parameters
@@ -160,7 +167,7 @@ class Run:
         self.setup.policy.reset()
         goal = self.goals()
         self._recorder.sample(0, goal)
-        return self.observe(goal)
+        return _detached(self.observe(goal))
 
     @property
     def done(self) -> bool:
@@ -208,7 +215,7 @@ class Run:
         recorder.sample(k, goal)
         if self.progress is not None:
             self.progress(k)
-        return self.observe(goal, 0)
+        return _detached(self.observe(goal, 0))
 
     def execute(self, command: Command) -> None:
         """Send one command to the plant (and to the step observers), and record it."""

@@ -54,3 +54,25 @@ def test_bad_out_is_one_line(cli, tmp_path):
     target.write_text("x")
     proc = cli("reproduce", "--out", target, "--quick")
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1
+
+
+def test_a_failed_run_is_reported_and_exits_3(tmp_path, monkeypatch, capsys):
+    """A run that fails becomes a failed row with its reason, the header counts it, and the
+    command exits 3 (the reliability contract's 'a run failed')."""
+    import argparse
+
+    from assembly_sim.reproduce import command
+    from assembly_sim.reproduce.experiments import Experiment
+
+    def two(sizes):
+        return [Experiment("fig3_5", "robotics_to_illinois", {"steps": 5}),
+                Experiment("fig3_6/0.1", "robotics_to_illinois", {"robots.count": 0})]
+
+    monkeypatch.setattr(command, "experiments", two)
+    args = argparse.Namespace(out=tmp_path / "r", quick=True, jobs=1, quiet=True)
+    assert command.cmd_reproduce(args) == 3
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "1 of 2 runs failed" in err[0] and "robots.count" in err[0]
+    report = (tmp_path / "r" / "report.md").read_text()
+    assert "**1 of 2 runs failed**" in report.splitlines()[2]
+    assert "`fig3_6/0.1`: " in report and "**failed**" in report

@@ -124,8 +124,9 @@ class Run:
 
     ``reset()`` builds the plant (a fresh generator from the scenario's seed) and returns
     the first observation; ``step()`` runs one control step and returns the observation
-    after it (both are copies, safe to keep); ``close()`` releases the plant. Iterating runs the remaining steps, so the
-    whole loop is ``for _ in run: pass``. Use it as a context manager to close on error.
+    after it (both are copies, safe to keep); ``close()`` releases the plant. Iterating
+    runs the remaining steps, so the whole loop is ``for _ in run: pass``. Use it as a
+    context manager to close on error.
 
     Parameters
     ----------

@@ -151,8 +151,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_list)
     add_render_commands(sub)
     from .reproduce.command import add_reproduce_command
+    from .sweep.command import add_sweep_command
 
     add_reproduce_command(sub)
+    add_sweep_command(sub)
     return parser
 
 

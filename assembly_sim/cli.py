@@ -39,12 +39,11 @@ def cmd_run(args: argparse.Namespace) -> int:
     from .storage import prepare_out_dir, write_result
 
     scenario = _load(args)
-    render = None
-    if args.video is not None or args.still is not None:  # matplotlib only when asked for
-        from .render import commands as render
+    options = None  # what to render, if anything (matplotlib only when asked for)
+    if args.video is not None or args.still is not None:
+        from .render.commands import RenderOptions, prepare_scenario
 
-        options = render.RenderOptions.from_args(args)
-        scenario, options = render.prepare_scenario(scenario, options)
+        scenario, options = prepare_scenario(scenario, RenderOptions.from_args(args))
     prepare_out_dir(args.out)  # a bad --out fails now, not after the run
     bar = _progress_bar(scenario.steps, args.quiet, scenario.name)
     done = 0
@@ -74,9 +73,11 @@ def cmd_run(args: argparse.Namespace) -> int:
             print(f"hexagon {verdict}: corner spread {a['corner_spread']:.3f} (<= "
                   f"{a['spread_tol']:g}), orientation error {a['orientation_error_deg']:.2f} deg"
                   f" (<= {a['angle_tol_deg']:g})")
-    if render is not None:
-        summary = render.scenario_extras(result.summary, scenario)
-        render.render_outputs(summary, result.history, options, quiet=args.quiet)
+    if options is not None:
+        from .render.commands import render_outputs, scenario_extras
+
+        summary = scenario_extras(result.summary, scenario)
+        render_outputs(summary, result.history, options, quiet=args.quiet)
     return 0
 
 

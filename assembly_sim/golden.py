@@ -172,13 +172,15 @@ def compare(golden: GoldenRun, got: GoldenRun, tol: Tolerance) -> list[Deviation
                                       ang_tol))
     metric_tol = {"corner_spread": tol.part_position, "orientation_error_deg": tol.part_angle_deg}
     for key, value in golden.assembly.items():
-        if key not in got.assembly or (key != "success" and metric_tol[key] is None):
+        if key not in got.assembly:
             continue
         if key == "success":
             rows.append(Deviation("assembly", key, bool(value), bool(got.assembly[key]), 0.0, 0.0))
-        else:
+            continue
+        limit = metric_tol[key]
+        if limit is not None:
             rows.append(Deviation("assembly", key, float(value), float(got.assembly[key]),
-                                  abs(float(got.assembly[key]) - float(value)), metric_tol[key]))
+                                  abs(float(got.assembly[key]) - float(value)), limit))
     return rows
 
 
@@ -322,6 +324,7 @@ def check(
         path = Path(golden_path)
     else:  # --update writes only the local file, never into the installed package
         path = default_golden_path(scenario.name) if update else find_golden(scenario.name)
+    want: GoldenRun | None = None
     if not update:  # validate the golden before paying for the run
         name, tol, runs = read_golden(path)
         if name != scenario.name:
@@ -335,7 +338,7 @@ def check(
             raise _fail(path, f"the entry for seed {scenario.seed} was recorded with steps = "
                               f"{want.steps}, this run has steps = {scenario.steps}")
     got = golden_run_from_summary(run(scenario).summary, overrides)
-    if update:
+    if update or want is None:
         update_golden(path, scenario.name, got)
         return CheckOutcome(scenario.name, scenario.seed, path, [], updated=True)
     return CheckOutcome(scenario.name, scenario.seed, path, compare(want, got, tol))
@@ -346,7 +349,8 @@ def update_golden(path: str | Path, scenario: str, got: GoldenRun) -> None:
     from .storage import atomic_path
 
     path = Path(path)
-    tol, runs = Tolerance(), []
+    tol = Tolerance()
+    runs: list[GoldenRun] = []
     if path.exists():
         name, tol, runs = read_golden(path)
         if name != scenario:

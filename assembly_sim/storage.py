@@ -74,8 +74,10 @@ def write_result(result: Result, out_dir: str | Path) -> Path:
     with atomic_path(out / "summary.json") as summary_tmp:
         summary_tmp.write_text(json.dumps(result.summary, indent=1) + "\n", encoding="utf-8")
         with atomic_path(out / "history.npz", ".npz") as history_tmp:
+            # Values typed Any: numpy's stub lets ``**`` also fill its ``allow_pickle`` flag.
+            arrays: dict[str, Any] = dict(result.history)
             with open(history_tmp, "wb") as fh:
-                np.savez_compressed(fh, **result.history)
+                np.savez_compressed(fh, **arrays)
     return out
 
 

@@ -14,7 +14,7 @@ import difflib
 import math
 import types
 import typing
-from typing import Any, Literal, get_args, get_origin, get_type_hints
+from typing import Any, Literal, TypeGuard, get_args, get_origin, get_type_hints
 
 from ..core.errors import ScenarioError
 
@@ -68,6 +68,11 @@ def _plural(hint: Any) -> str:
     return "tables" if dataclasses.is_dataclass(hint) else describe(hint)
 
 
+def _is_section(hint: Any) -> TypeGuard[type]:
+    """Whether ``hint`` is a section class (a dataclass type, not an instance)."""
+    return isinstance(hint, type) and dataclasses.is_dataclass(hint)
+
+
 class _Fail(Exception):
     pass
 
@@ -119,7 +124,7 @@ def _coerce(value: Any, hint: Any, where: str, source: str) -> Any:
             _coerce(v, h, f"{where}[{i}]", source)
             for i, (v, h) in enumerate(zip(value, item_hints, strict=True))
         )
-    if dataclasses.is_dataclass(hint):
+    if _is_section(hint):
         if not isinstance(value, dict):
             raise _Fail
         return parse(hint, value, source, where)
@@ -216,11 +221,11 @@ def _show(value: Any) -> str:
 
 def _section_hint(hint: Any) -> type | None:
     """The dataclass inside ``hint`` (``X`` or ``X | None``), if any."""
-    if dataclasses.is_dataclass(hint):
+    if _is_section(hint):
         return hint
     if get_origin(hint) in (types.UnionType, typing.Union):
         for arg in get_args(hint):
-            if dataclasses.is_dataclass(arg):
+            if _is_section(arg):
                 return arg
     return None
 

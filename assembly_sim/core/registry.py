@@ -66,7 +66,8 @@ class EngineSpec:
 def resolve(reference: str) -> Callable[..., Any]:
     """The object named by ``"package.module:attribute"``."""
     module, _, attribute = reference.partition(":")
-    return getattr(importlib.import_module(module), attribute)  # type: ignore[no-any-return]
+    target: Callable[..., Any] = getattr(importlib.import_module(module), attribute)
+    return target
 
 
 _ALL_GOALS = frozenset({"goal.shape = 'trajectory'", "obstacles", "calibration.enabled"})

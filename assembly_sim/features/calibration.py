@@ -47,9 +47,9 @@ def calibrate(
     >>> calibrate(np.array([1.0]), np.array([20.0]), 10.0, 0.1, 10.0).tolist()
     [1.1]
     """
-    u = np.abs(np.asarray(u, dtype=float))
-    u = u[..., None] if u.ndim else u
-    return eps + gain * (distance - eps * u) / max_distance
+    command = np.abs(np.asarray(u, dtype=float))
+    command = command[..., None] if command.ndim else command
+    return eps + gain * (distance - eps * command) / max_distance
 
 
 def initial_belief(calibration: Calibration, eps: np.ndarray) -> EpsilonBelief:

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..config.goalspec import GoalSegment
 from ..config.scenario import Formation
-from .trajectory import Arc, GoalPlan, Hold, MoveBy, MoveTo, Phase
+from .trajectory import Arc, GoalPlan, Hold, MoveBy, MoveTo, Phase, Segment
 
 __all__ = ["EnsembleMean", "Polyline", "goal_plan", "segment_of"]
 
@@ -41,7 +41,7 @@ class Polyline:
         return np.stack([np.interp(at, ends, path[:, 0]), np.interp(at, ends, path[:, 1])], -1)
 
 
-def segment_of(spec: GoalSegment) -> MoveTo | MoveBy | Arc | Hold | Polyline:
+def segment_of(spec: GoalSegment) -> Segment:
     """The :mod:`trajectory` segment a validated scenario segment describes."""
     if spec.move_to is not None:
         return MoveTo(spec.move_to)
@@ -65,7 +65,7 @@ def goal_plan(goal: Formation, steps: int) -> GoalPlan:
         so that ``--steps`` may shorten or lengthen a run (goals hold after the last phase).
     """
     phases = tuple(
-        Phase(p.until, tuple(segment_of(s) for s in p.segments))  # type: ignore[misc]
+        Phase(p.until, tuple(segment_of(s) for s in p.segments))
         for p in goal.phases
     )
     last = phases[-1].until if phases else 0

@@ -24,6 +24,7 @@ step k (0-based) steers to goal index ``min(2 (k + 1), steps - 1)``
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -81,7 +82,12 @@ class Hold:
         return np.broadcast_to(start, (s.size, 2)).copy()
 
 
-Segment = MoveTo | MoveBy | Arc | Hold
+class Segment(Protocol):
+    """One robot's goal path in a phase (the classes above, or e.g. ``tracking.Polyline``)."""
+
+    def at(self, start: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """The points at fractions ``s`` (k,) in [0, 1] from ``start`` (2,): shape (k, 2)."""
+        ...
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
@@ -23,6 +23,7 @@ from .packets import WheelGeometry
 __all__ = ["EmulatedFleet", "MocapSink", "ReadableLink"]
 
 
+@runtime_checkable
 class ReadableLink(Protocol):
     """The robot's end of a link: bytes waiting and a read (pyserial's API)."""
 

@@ -29,7 +29,7 @@ from ..features.extend import extend
 from ..goals.fixed import goals_for
 from ..goals.formations import formation_headings, formation_points
 from .clock import ManualClock, WallClock
-from .emulator import EmulatedFleet
+from .emulator import EmulatedFleet, ReadableLink
 from .links import Link, open_link
 from .mocap import MemoryMocap, UdpMocapReceiver
 from .packets import FOOT_M, WheelGeometry
@@ -58,6 +58,17 @@ def _open_links(scenario: Scenario) -> list[Link]:
     return links
 
 
+def _robot_ends(scenario: Scenario, links: list[Link]) -> list[ReadableLink]:
+    """The links as the emulated robots read them (``loop://`` reads back what is written)."""
+    ends: list[ReadableLink] = []
+    for i, link in enumerate(links):
+        if not isinstance(link, ReadableLink):
+            raise ScenarioError(f"{scenario.name}: hardware.links[{i}]: the emulated fleet "
+                                f"cannot read from {scenario.hardware.links[i]!r}")
+        ends.append(link)
+    return ends
+
+
 def build_segbot(scenario: Scenario, rng: np.random.Generator,
                  policy: Policy | None = None) -> Setup:
     """The ``Setup`` of a segbot scenario (see the module docstring)."""
@@ -69,17 +80,20 @@ def build_segbot(scenario: Scenario, rng: np.random.Generator,
     offset = math.radians(hw.heading_offset_deg)
     links = _open_links(scenario)
     fleet = None
+    clock: ManualClock | WallClock
+    mocap: MemoryMocap | UdpMocapReceiver
     if hw.emulate:
-        clock: ManualClock | WallClock = ManualClock()
-        mocap: MemoryMocap | UdpMocapReceiver = MemoryMocap()
+        manual, memory = ManualClock(), MemoryMocap()
         start = formation_points(scenario.start, n)
         theta = formation_headings(scenario.start, start, rng)
         poses = np.column_stack([start * hw.unit_m, theta])
         fleet = EmulatedFleet(
-            diameters, poses, links, mocap, bodies=bodies, geometry=geometry, slip=hw.slip,
-            mocap_noise=hw.mocap_noise, heading_noise=hw.heading_noise,
-            mocap_format=hw.mocap_format, heading_offset=offset, rng=rng,
-        ).attach(clock)
+            diameters.tolist(), poses, _robot_ends(scenario, links), memory, bodies=bodies,
+            geometry=geometry, slip=hw.slip, mocap_noise=hw.mocap_noise,
+            heading_noise=hw.heading_noise, mocap_format=hw.mocap_format,
+            heading_offset=offset, rng=rng,
+        ).attach(manual)
+        clock, mocap = manual, memory
     else:
         clock = WallClock()
         try:

@@ -147,7 +147,7 @@ def _parse_natnet(data: bytes) -> MocapFrame:
         markers = r.count(f"rigid body {i}'s marker count")
         r.take(f"{3 * markers}f{markers}I{markers}f", f"rigid body {i}'s markers")
         r.take("f", f"rigid body {i}'s marker error")
-        bodies.append(Body(id_, position, quaternion))  # type: ignore[arg-type]
+        bodies.append(Body(id_, position, quaternion))
     return MocapFrame(frame, tuple(bodies))
 
 

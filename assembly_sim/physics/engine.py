@@ -48,10 +48,10 @@ def _check_robot_starts(start: np.ndarray, radius: float, box: tuple[float, ...]
                                 f" {radius:g} is not inside physics.box = {list(box)}")
     gaps = np.hypot(*(start[:, None, :] - start[None, :, :]).transpose(2, 0, 1))
     np.fill_diagonal(gaps, np.inf)
-    i, j = np.unravel_index(np.argmin(gaps), gaps.shape)
-    if gaps[i, j] < 2 * radius:
-        raise ScenarioError(f"start: robots {min(i, j)} and {max(i, j)} overlap (centres "
-                            f"{gaps[i, j]:g} apart, physics.robot_radius = {radius:g})")
+    a, b = sorted(int(k) for k in np.unravel_index(np.argmin(gaps), gaps.shape))
+    if gaps[a, b] < 2 * radius:
+        raise ScenarioError(f"start: robots {a} and {b} overlap (centres "
+                            f"{gaps[a, b]:g} apart, physics.robot_radius = {radius:g})")
 
 
 def build_physics(scenario: Scenario, rng: np.random.Generator,

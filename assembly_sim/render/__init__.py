@@ -16,11 +16,14 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..config.schema import ScenarioError
 from .frames import RunView, default_stride, select_frames
 from .output import FrameWriter, atomic_dir, output_kind, parse_size, shareable, validate_fps
+
+if TYPE_CHECKING:  # the scene module imports matplotlib
+    from .scene import Glyph
 
 __all__ = [
     "RunView",
@@ -47,7 +50,7 @@ def render_video(
     stride: int | None = None,
     size: tuple[int, int] = (640, 640),
     trails: Sequence[int] = (),
-    glyph: str = "auto",
+    glyph: Glyph = "auto",
     progress: Progress | None = None,
 ) -> Path:
     """Render a run's pose samples to ``path`` (.mp4, .gif, or ``folder/`` of PNGs).
@@ -79,7 +82,7 @@ def render_video(
             "(or --set record.poses_every=K) so its history holds the frames"
         )
     frames = select_frames(view, stride)
-    scene = Scene(view, size, trails=trails, glyph=glyph)  # type: ignore[arg-type]
+    scene = Scene(view, size, trails=trails, glyph=glyph)
     target = Path(str(path).rstrip("/")) if kind == "png-dir" else Path(path)
     if kind == "png-dir":
         context = atomic_dir(target)
@@ -106,7 +109,7 @@ def render_still(
     frame: int = -1,
     size: tuple[int, int] = (640, 640),
     trails: Sequence[int] = (),
-    glyph: str = "auto",
+    glyph: Glyph = "auto",
 ) -> Path:
     """Render one pose sample (``frame``, negative counts from the end) to a PNG."""
     from matplotlib.image import imsave
@@ -123,7 +126,7 @@ def render_still(
             f"--frame {frame}: the run has {view.samples} pose samples "
             f"({-view.samples}..{view.samples - 1})"
         )
-    scene = Scene(view, size, trails=trails, glyph=glyph)  # type: ignore[arg-type]
+    scene = Scene(view, size, trails=trails, glyph=glyph)
     import numpy as np
 
     pixels = np.asarray(scene.frame(frame % view.samples))

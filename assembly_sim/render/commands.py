@@ -10,11 +10,16 @@ import argparse
 import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..config.schema import ScenarioError
 from .frames import default_stride
 from .output import output_kind, parse_size, validate_fps
+
+if TYPE_CHECKING:
+    from tqdm import tqdm
+
+    from .scene import Glyph
 
 __all__ = ["RenderOptions", "add_render_args", "add_render_commands", "prepare_scenario",
            "render_outputs", "scenario_extras"]
@@ -31,7 +36,7 @@ class RenderOptions:
     stride: int | None
     size: tuple[int, int]
     trails: tuple[int, ...]
-    glyph: str
+    glyph: Glyph
 
     @property
     def wanted(self) -> bool:
@@ -115,7 +120,7 @@ class _Bar:
     def __init__(self, quiet: bool, desc: str) -> None:
         self.enabled = not quiet and sys.stderr.isatty()
         self.desc = desc
-        self.bar = None
+        self.bar: tqdm | None = None
 
     def __call__(self, done: int, total: int) -> None:
         if not self.enabled:

@@ -133,7 +133,8 @@ def _world(block: Any) -> World:
         raise ScenarioError(f"summary 'world' block is incomplete or malformed ({err})") from None
     if len(box) != 4 or verts.ndim != 2 or verts.shape[1] != 2 or len(verts) < 3:
         raise ScenarioError("summary 'world': expected box [4] and part_vertices [[x, y], ...]")
-    return World(box=box, robot_radius=radius, part_vertices=verts)  # type: ignore[arg-type]
+    x0, y0, x1, y1 = box
+    return World(box=(x0, y0, x1, y1), robot_radius=radius, part_vertices=verts)
 
 
 def _obstacles(items: Any) -> np.ndarray:

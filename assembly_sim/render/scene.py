@@ -16,11 +16,16 @@ of selected robots, and a panel with the mean-distance error so far (semilogy).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Literal
+from typing import Literal, cast
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.collections import EllipseCollection, LineCollection, PolyCollection
+from matplotlib.collections import (
+    EllipseCollection,
+    LineCollection,
+    PathCollection,
+    PolyCollection,
+)
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, PathPatch, Rectangle
 from matplotlib.path import Path
@@ -31,6 +36,8 @@ from .label import GlyphLabel
 __all__ = ["Glyph", "Scene"]
 
 Glyph = Literal["auto", "unicycle", "point"]
+Rect = tuple[float, float, float, float]
+"""An axes rectangle ``(left, bottom, width, height)`` as fractions of the figure."""
 
 ROBOT_RED = "#e31a1c"
 GOAL_YELLOW = "#ffd92f"
@@ -44,7 +51,16 @@ def _rotate(verts: np.ndarray, pose: np.ndarray) -> np.ndarray:
     return np.stack([pose[:, :1] + c * vx - s * vy, pose[:, 1:2] + s * vx + c * vy], axis=-1)
 
 
-def _stack(size: tuple[int, int], bounds: Sequence[float], panel: bool):
+def _shapes(polygons: np.ndarray) -> Sequence[np.ndarray]:
+    """(k, m, 2) polygons or segments, as the collections take them.
+
+    Matplotlib's stubs ask for a sequence of arrays, but its collections take the 3-D array
+    as it is (a fast path); splitting it into k arrays per frame would only cost time.
+    """
+    return cast(Sequence[np.ndarray], polygons)
+
+
+def _stack(size: tuple[int, int], bounds: Sequence[float], panel: bool) -> tuple[Rect, Rect | None]:
     """Figure rects (fractions) of the main axes and, below it, the error panel.
 
     The main axes keep the data's aspect at full width when they fit; the panel takes
@@ -53,7 +69,7 @@ def _stack(size: tuple[int, int], bounds: Sequence[float], panel: bool):
     w, h = size
     top, left, width = 40.0, 0.03 * w, 0.94 * w
     if not panel:
-        return [0.03, 0.03, 0.94, (h - top - 0.03 * h) / h], None
+        return (0.03, 0.03, 0.94, (h - top - 0.03 * h) / h), None
     aspect = (bounds[3] - bounds[1]) / max(bounds[2] - bounds[0], 1e-9)
     foot, gap = 48.0, 18.0  # room for the panel's x label, space between the two
     main_h = min(width * aspect, h - top - foot - gap - 0.18 * h)
@@ -62,8 +78,8 @@ def _stack(size: tuple[int, int], bounds: Sequence[float], panel: bool):
     main_y = h - top - spare / 2 - main_h
     panel_y = main_y - gap - panel_h
     px = 70.0
-    return ([left / w, main_y / h, width / w, main_h / h],
-            [px / w, panel_y / h, (w - px - 0.03 * w) / w, panel_h / h])
+    return ((left / w, main_y / h, width / w, main_h / h),
+            (px / w, panel_y / h, (w - px - 0.03 * w) / w, panel_h / h))
 
 
 def _log_ticks(ax, values: np.ndarray) -> None:
@@ -74,7 +90,7 @@ def _log_ticks(ax, values: np.ndarray) -> None:
     ax.yaxis.set_minor_formatter(NullFormatter())
     if len(finite) and finite.max() / finite.min() < 10.0:
         ticks = np.geomspace(finite.min(), finite.max(), 3)
-        ax.yaxis.set_major_locator(FixedLocator(ticks))
+        ax.yaxis.set_major_locator(FixedLocator(ticks.tolist()))
         ax.yaxis.set_major_formatter(FormatStrFormatter("%.3g"))
 
 
@@ -142,7 +158,7 @@ class Scene:
 
     # -- building ---------------------------------------------------------------------
 
-    def _main_axes(self, rect: Sequence[float], bounds: Sequence[float]):
+    def _main_axes(self, rect: Rect, bounds: Sequence[float]):
         ax = self.fig.add_axes(rect)
         ax.set_xlim(bounds[0], bounds[2])
         ax.set_ylim(bounds[1], bounds[3])
@@ -166,27 +182,27 @@ class Scene:
         xmin, ymin, xmax, ymax = world.box
         pad = 0.03 * max(xmax - xmin, ymax - ymin)
         bounds = (xmin - pad, ymin - pad, xmax + pad, ymax + pad)
-        ax = self.ax = self._main_axes([0.03, 0.03, 0.94, 0.90], bounds)
+        ax = self.ax = self._main_axes((0.03, 0.03, 0.94, 0.90), bounds)
         ax.set_axis_off()
         ax.add_patch(Rectangle((xmin, ymin), xmax - xmin, ymax - ymin, facecolor="#f7f7f2",
                                edgecolor="black", linewidth=2.0, zorder=0))
         d = 2 * world.robot_radius
         n = view.x.shape[1]
         g = 1.5 * d  # goals a little larger: a robot on its goal keeps a yellow ring
-        self.goals = EllipseCollection(
+        self.goal_discs = EllipseCollection(
             np.full(n, g), np.full(n, g), np.zeros(n), units="xy", offsets=np.zeros((n, 2)),
             offset_transform=ax.transData, facecolors=GOAL_YELLOW, edgecolors="#b8860b",
             linewidths=0.8)
-        self.parts = PolyCollection(_rotate(world.part_vertices, view.parts[0]),
+        self.parts = PolyCollection(_shapes(_rotate(world.part_vertices, view.parts[0])),
                                     facecolors=PART_FILL, edgecolors="#1f3b5a", linewidths=1.0)
-        self.robots = EllipseCollection(
+        self.robot_discs = EllipseCollection(
             np.full(n, d), np.full(n, d), np.zeros(n), units="xy", offsets=np.zeros((n, 2)),
             offset_transform=ax.transData, facecolors=ROBOT_RED, edgecolors="#7f0000",
             linewidths=0.6)
-        self.ticks = LineCollection(np.zeros((n, 2, 2)), colors="black", linewidths=1.2)
-        for artist in (self.goals, self.parts, self.robots, self.ticks):
+        self.ticks = LineCollection(_shapes(np.zeros((n, 2, 2))), colors="black", linewidths=1.2)
+        for artist in (self.goal_discs, self.parts, self.robot_discs, self.ticks):
             ax.add_collection(artist, autolim=False)
-        self._moving += [self.goals, self.parts, self.robots, self.ticks]
+        self._moving += [self.goal_discs, self.parts, self.robot_discs, self.ticks]
         self.text = self._label()
 
     def _build_kinematic(self, glyph: str) -> None:
@@ -207,28 +223,30 @@ class Scene:
             ax.add_patch(Circle((ox, oy), r, facecolor="#9e9e9e", edgecolor="#424242", zorder=0))
         n = view.x.shape[1]
         span = max(bounds[2] - bounds[0], bounds[3] - bounds[1], 1e-9)
-        self.glyph = glyph
         a = np.linspace(0, 2 * np.pi, 12, endpoint=False)
         self._ring = 0.005 * span * np.column_stack([np.cos(a), np.sin(a)])
-        self.goals = PathPatch(_compound(np.zeros((n, 12, 2))), facecolor="none",
-                               edgecolor="#7f7f7f", linewidth=0.7)
-        ax.add_patch(self.goals)
+        self.goal_rings = PathPatch(_compound(np.zeros((n, 12, 2))), facecolor="none",
+                                    edgecolor="#7f7f7f", linewidth=0.7)
+        ax.add_patch(self.goal_rings)
         self.trail_lines = LineCollection([], colors="#1f77b4", linewidths=1.0)
         ax.add_collection(self.trail_lines, autolim=False)
+        # Triangles are one compound path; points are a scatter whose offsets move.
+        self.robot_glyphs: PathPatch | PathCollection
         if glyph == "unicycle":
             L = 0.009 * span
             self._triangle = np.array([[L, 0.0], [-0.6 * L, 0.45 * L], [-0.6 * L, -0.45 * L]])
-            self.robots = PathPatch(_compound(np.zeros((n, 3, 2))), facecolor=ROBOT_RED,
-                                    edgecolor="none", linewidth=0)
-            ax.add_patch(self.robots)
+            self.robot_glyphs = PathPatch(_compound(np.zeros((n, 3, 2))), facecolor=ROBOT_RED,
+                                          edgecolor="none", linewidth=0)
+            ax.add_patch(self.robot_glyphs)
         else:
-            self.robots = ax.scatter(np.zeros(n), np.zeros(n), s=9, c=ROBOT_RED, linewidths=0)
-        self._moving += [self.goals, self.trail_lines, self.robots]
+            self.robot_glyphs = ax.scatter(np.zeros(n), np.zeros(n), s=9, c=ROBOT_RED,
+                                           linewidths=0)
+        self._moving += [self.goal_rings, self.trail_lines, self.robot_glyphs]
         self.text = self._label()
-        if has_panel:
+        if panel is not None:
             self._build_panel(panel)
 
-    def _build_panel(self, rect: Sequence[float]) -> None:
+    def _build_panel(self, rect: Rect) -> None:
         view = self.view
         self.panel = panel = self.fig.add_axes(rect)
         err = np.where(view.error > 0, view.error, np.nan)
@@ -263,20 +281,20 @@ class Scene:
         goals = np.column_stack([view.goal_x[i], view.goal_y[i]])
         self.text.set_text(self._label_text(i))
         if view.physics:
-            self.goals.set_offsets(goals)
+            self.goal_discs.set_offsets(goals)
             assert view.world is not None and view.parts is not None
-            self.robots.set_offsets(xy)
+            self.robot_discs.set_offsets(xy)
             r = view.world.robot_radius
             tip = xy + r * np.column_stack([np.cos(view.theta[i]), np.sin(view.theta[i])])
-            self.ticks.set_segments(np.stack([xy, tip], axis=1))
-            self.parts.set_verts(_rotate(view.world.part_vertices, view.parts[i]))
+            self.ticks.set_segments(_shapes(np.stack([xy, tip], axis=1)))
+            self.parts.set_verts(_shapes(_rotate(view.world.part_vertices, view.parts[i])))
             return
-        self.goals.set_path(_compound(goals[:, None, :] + self._ring[None]))
-        if self.glyph == "unicycle":
+        self.goal_rings.set_path(_compound(goals[:, None, :] + self._ring[None]))
+        if isinstance(self.robot_glyphs, PathPatch):
             pose = np.column_stack([xy, view.theta[i]])
-            self.robots.set_path(_compound(_rotate(self._triangle, pose)))
+            self.robot_glyphs.set_path(_compound(_rotate(self._triangle, pose)))
         else:
-            self.robots.set_offsets(xy)
+            self.robot_glyphs.set_offsets(xy)
         if self.trails:
             upto = slice(0, i + 1)
             self.trail_lines.set_segments(

@@ -158,7 +158,7 @@ def _noise(res: dict[str, Result]) -> list[Row]:
     rows.append(_row("3.7", "identical robots: large alpha diverges",
                      f"alpha = 1: tail {_g(same[1.0])} vs start {_g(stuck[0])}",
                      same[1.0] > stuck[0], tail_alpha1=same[1.0]))
-    best = min(same, key=same.get)
+    best = min(same, key=lambda level: same[level])
     rows.append(_row("3.7", "identical robots: least error at an intermediate noise level "
                      "(sec. 3.3.3: 0.01 performed best)",
                      f"tail error by alpha {{{table}}}; best alpha = {best:g}",

@@ -139,8 +139,14 @@ def run_experiments(
                 outcomes[key] = future.result()
                 if progress:
                     progress(key)
-    results = {e.key: outcomes[e.key] for e in exps if isinstance(outcomes[e.key], Result)}
-    failed = {e.key: outcomes[e.key] for e in exps if isinstance(outcomes[e.key], str)}
-    return results, failed  # type: ignore[return-value]
+    results: dict[str, Result] = {}
+    failed: dict[str, str] = {}
+    for e in exps:  # in the order of exps, not of completion
+        outcome = outcomes[e.key]
+        if isinstance(outcome, Result):
+            results[e.key] = outcome
+        else:
+            failed[e.key] = outcome
+    return results, failed
 
 

@@ -49,7 +49,8 @@ def build(scenario: Scenario, rng: np.random.Generator, policy: Policy | None = 
     if spec.kind != "commands":
         raise ValueError(f"engine {spec.name!r} runs its own loop; use run(scenario)")
     builder = spec.load()
-    return builder(scenario, rng, policy=policy)  # type: ignore[no-any-return]
+    setup: Setup = builder(scenario, rng, policy=policy)
+    return setup
 
 
 class _Recorder:

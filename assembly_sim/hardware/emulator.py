@@ -53,6 +53,7 @@ class EmulatedFleet:
     mocap_noise : std of the published position [m]; ``heading_noise`` of the heading [rad].
     mocap_format : ``"natnet"`` or ``"relay"``.
     heading_offset : the adapter's yaw-to-heading offset [rad] (published consistently).
+    up_axis : the mocap's vertical axis, ``"y"`` or ``"z"`` (see :mod:`mocap`).
     rng : generator for slip and mocap noise (required if any noise is set).
     """
 
@@ -72,6 +73,7 @@ class EmulatedFleet:
         heading_noise: float = 0.0,
         mocap_format: str = "relay",
         heading_offset: float = math.pi / 2,
+        up_axis: str = "y",
         rng: np.random.Generator | None = None,
     ) -> None:
         n = len(diameters_mm)
@@ -97,6 +99,7 @@ class EmulatedFleet:
         self.mocap_noise, self.heading_noise = float(mocap_noise), float(heading_noise)
         self.mocap_format = mocap_format
         self.heading_offset = float(heading_offset)
+        self.up_axis = up_axis
         self.rng = rng
         self.time = 0.0
         self.ticks = 0
@@ -153,7 +156,8 @@ class EmulatedFleet:
                 x, y = x + float(dx), y + float(dy)
             if self.heading_noise > 0:
                 theta += float(self.rng.normal(0.0, self.heading_noise))  # type: ignore[union-attr]
-            bodies.append(body_from_planar(body_id, x, y, theta, 1.0, self.heading_offset))
+            bodies.append(body_from_planar(body_id, x, y, theta, 1.0, self.heading_offset,
+                                           up_axis=self.up_axis))
         self.frame_number += 1
         return MocapFrame(self.frame_number, tuple(bodies))
 

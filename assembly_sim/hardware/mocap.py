@@ -14,9 +14,13 @@ Two datagram formats, both from Appendix A.2.2:
   tracked rigid body, ``id, x, y, z, qx, qy, qz, qw, frame`` (bodies with an all-zero
   quaternion, i.e. not tracked, are left out).
 
-OptiTrack is y-up; the floor plane is (x, -z), as the MATLAB maps it (``y = -z``), and the
-planar heading is the yaw about +y plus ``heading_offset`` (the MATLAB's ``90 +
-EA(:,1)`` degrees, from a 2-1-3 Euler decomposition whose first angle is that yaw).
+OptiTrack is y-up by default; the floor plane is then (x, -z), as the MATLAB maps it
+(``y = -z``), and the planar heading is the yaw about +y plus ``heading_offset`` (the
+MATLAB's ``90 + EA(:,1)`` degrees, ``EA = SpinCalc('QtoEA213', q)``, whose first angle is
+that yaw). Motive can stream z-up instead (``up_axis="z"``): its z-up frame is the y-up
+one turned +90 deg about x, ``(x, y, z) -> (x, -z, y)``, so the floor is (x, y), the yaw
+is about +z (SpinCalc's 321 first angle) and the same ``heading_offset`` applies.
+``tests/hardware/test_heading_reference.py`` checks both against the MATLAB, transcribed.
 """
 
 from __future__ import annotations
@@ -28,7 +32,7 @@ from dataclasses import dataclass
 
 __all__ = [
     "Body", "MocapError", "MocapFrame", "MocapTimeout", "MemoryMocap", "UdpMocapReceiver",
-    "UdpMocapSender", "body_from_planar", "encode_frame", "parse_frame", "planar_pose",
+    "UP_AXES", "UdpMocapSender", "body_from_planar", "encode_frame", "parse_frame", "planar_pose",
 ]
 
 NATNET_FRAME = 7
@@ -63,20 +67,42 @@ class MocapFrame:
         return {b.id: b for b in self.bodies}
 
 
-def planar_pose(body: Body, unit_m: float = 1.0,
-                heading_offset: float = math.pi / 2) -> tuple[float, float, float]:
-    """(x, y, theta) on the floor: x, -z in scenario units [m / unit_m], yaw + offset [rad]."""
+UP_AXES = ("y", "z")
+
+
+def _check_up(up_axis: str) -> None:
+    if up_axis not in UP_AXES:
+        raise ValueError(f"unknown mocap up axis {up_axis!r}; expected 'y' or 'z'")
+
+
+def planar_pose(body: Body, unit_m: float = 1.0, heading_offset: float = math.pi / 2,
+                up_axis: str = "y") -> tuple[float, float, float]:
+    """(x, y, theta) on the floor [length units, rad]: yaw about the up axis + offset.
+
+    Y-up: floor (x, -z); z-up: floor (x, y). The yaw formulas are homogeneous in the
+    quaternion, so a quaternion that is not exactly unit (float32 on the wire) gives the
+    yaw of its normalised rotation, as SpinCalc's (which normalises first) does.
+    """
     qx, qy, qz, qw = body.quaternion
-    yaw = math.atan2(2 * (qx * qz + qw * qy), 1 - 2 * (qx * qx + qy * qy))
-    x, _, z = body.position
-    return x / unit_m, -z / unit_m, yaw + heading_offset
+    x, y, z = body.position
+    if up_axis == "y":
+        yaw = math.atan2(2 * (qx * qz + qw * qy), qw * qw - qx * qx - qy * qy + qz * qz)
+        return x / unit_m, -z / unit_m, yaw + heading_offset
+    _check_up(up_axis)
+    yaw = math.atan2(2 * (qx * qy + qw * qz), qw * qw + qx * qx - qy * qy - qz * qz)
+    return x / unit_m, y / unit_m, yaw + heading_offset
 
 
 def body_from_planar(id: int, x: float, y: float, theta: float, unit_m: float = 1.0,
-                     heading_offset: float = math.pi / 2, height: float = 0.1) -> Body:
+                     heading_offset: float = math.pi / 2, height: float = 0.1,
+                     up_axis: str = "y") -> Body:
     """The rigid body a robot at planar (x, y, theta) shows (inverse of :func:`planar_pose`)."""
     half = (theta - heading_offset) / 2
-    return Body(id, (x * unit_m, height, -y * unit_m), (0.0, math.sin(half), 0.0, math.cos(half)))
+    s, c = math.sin(half), math.cos(half)
+    if up_axis == "y":
+        return Body(id, (x * unit_m, height, -y * unit_m), (0.0, s, 0.0, c))
+    _check_up(up_axis)
+    return Body(id, (x * unit_m, y * unit_m, height), (0.0, 0.0, s, c))
 
 
 def encode_frame(frame: MocapFrame, fmt: str = "natnet") -> bytes:

@@ -8,7 +8,6 @@ angle only: it normalises the quaternion, returns degrees, ``mod 360``. A second
 geometric reference rotates the robot's forward axis by the quaternion's rotation matrix.
 """
 
-import inspect
 import math
 
 import numpy as np
@@ -108,6 +107,14 @@ def test_emulator_bodies_read_back_as_the_matlab_reads_them(theta):
     assert same_angle(t, theta)
 
 
+@pytest.mark.parametrize("scale", [0.5, 0.9999, 2.0])
+def test_a_quaternion_off_unit_length_reads_as_spincalc_normalised_it(scale):
+    # the relay sends float32: |q| is 1 only to ~1e-7, and a broken stream may be worse
+    q = tuple(scale * c for c in (0.1, 0.7, -0.2, 0.68))
+    _, _, theta = planar_pose(Body(1, (0, 0, 0), q))
+    assert same_angle(theta, matlab_pose((1, 0, 0, 0, *q, 0))[2], 1e-9)
+
+
 def spincalc_qtoea321_psi(q):
     """SpinCalc('QtoEA321', q) first angle (yaw about z) [deg, 0..360)."""
     q = np.asarray(q, dtype=float)
@@ -116,10 +123,6 @@ def spincalc_qtoea321_psi(q):
     return (psi * 180 / math.pi) % 360
 
 
-HAS_UP_AXIS = "up_axis" in inspect.signature(planar_pose).parameters
-
-
-@pytest.mark.skipif(not HAS_UP_AXIS, reason="mocap.planar_pose has no up_axis (Z-up) option")
 @pytest.mark.parametrize("yaw", ANGLES)
 def test_z_up_is_the_same_floor_pose(yaw):
     # Motive's Z-up maps Y-up (x, y, z) to (x, -z, y): a proper rotation of +90 deg about x,
@@ -129,8 +132,18 @@ def test_z_up_is_the_same_floor_pose(yaw):
     q_up_z = about((0.0, 0.0, 1.0), yaw)
     y_up = planar_pose(Body(1, (0.7, 0.12, -1.3), q_up_y), 1.0)
     z_up = planar_pose(Body(1, (0.7, 1.3, 0.12), q_up_z), 1.0, up_axis="z")
-    assert z_up[:2] == pytest.approx(y_up[:2]) == pytest.approx((0.7, 1.3))
+    assert z_up[:2] == pytest.approx(y_up[:2]) and y_up[:2] == pytest.approx((0.7, 1.3))
     assert same_angle(z_up[2], y_up[2])
     assert same_angle(z_up[2], math.radians(90 + spincalc_qtoea321_psi(q_up_z)))
     fx, fy, _ = rotate(q_up_z, (0.0, 1.0, 0.0))
     assert same_angle(z_up[2], math.atan2(fy, fx))
+
+
+@pytest.mark.parametrize("theta", [0.0, 1.0, -2.5, math.pi])
+def test_z_up_bodies_round_trip_and_an_unknown_axis_is_refused(theta):
+    body = body_from_planar(2, 1.5, -0.25, theta, up_axis="z")
+    assert body.position[2] > 0 and body.quaternion[:2] == (0.0, 0.0)  # up is +z
+    x, y, t = planar_pose(body, up_axis="z")
+    assert (x, y) == pytest.approx((1.5, -0.25)) and same_angle(t, theta)
+    with pytest.raises(ValueError, match="up axis 'x'"):
+        planar_pose(body, up_axis="x")

@@ -322,6 +322,14 @@ class Hardware:
     ``settle`` [s]. ``emulate``: run against the emulated fleet (no hardware), with
     ``slip`` (wheel slip std per 50 ms), ``mocap_noise`` [m] and ``heading_noise`` [rad].
     ``calibration_min_distance``: shorter translations do not update the eps estimates.
+    ``timing``: ``"firmware"`` waits as above, so every motion ends before the next packet;
+    ``"matlab"`` runs the thesis' loop: a straight first (``CL.state = 1``), then the turn,
+    and a fixed 3.0 s after every command, which cuts longer motions short.
+    ``workspace_ft``: mocap bodies outside ``|x| < x_lim, |y| < y_lim`` [ft] are ignored
+    (the MATLAB's ``xLim = 12, yLim = 16``); ``[]``: no limit. ``mocap_up_axis``: ``"y"``
+    (OptiTrack's default; floor = x, -z) or ``"z"``. A robot not tracked for longer than
+    ``stale_after`` [s] pauses commanding; ``on_stale = "pause"`` resumes when it is back
+    (stopping after ``stale_limit`` s), ``"stop"`` ends the run at once (exit code 3).
     """
 
     links: tuple[str, ...] = ("loop://",)
@@ -346,8 +354,17 @@ class Hardware:
     #: online calibration skips translations shorter than this [length units]; default
     #: the MATLAB's ``abs(EpsilonCal.cmddist) > 0.084`` ft guard; 0 turns the guard off
     calibration_min_distance: float | None = bound(None, min=0.0)
+    timing: Literal["firmware", "matlab"] = "firmware"
+    workspace_ft: tuple[float, ...] = bound((12.0, 16.0), gt=0.0)
+    mocap_up_axis: Literal["y", "z"] = "y"
+    stale_after: float = bound(0.5, gt=0.0, max=60.0)
+    on_stale: Literal["pause", "stop"] = "pause"
+    stale_limit: float = bound(30.0, gt=0.0, max=86400.0)
 
     def __post_init__(self) -> None:
+        if len(self.workspace_ft) not in (0, 2):
+            raise ScenarioError(f"workspace_ft has {len(self.workspace_ft)} entries; expected "
+                                "[x_lim, y_lim] in feet, or [] for no limit")
         if not self.links:
             raise ScenarioError("links is empty; give one serial port or URL per robot or one "
                                 "for all")

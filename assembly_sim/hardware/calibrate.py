@@ -31,7 +31,9 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from .packets import FOOT_M, Packet, quantize
+from ..core.commands import Translate
+from .packets import FOOT_M, quantize
+from .plant import FixedWait
 
 __all__ = [
     "MATLAB_MOVES", "MATLAB_WAIT", "CalibrationResult", "FixedWait", "calibrate",
@@ -56,16 +58,6 @@ class CalibratablePlant(Protocol):
     def execute(self, command: Any) -> None: ...
 
     def poses(self) -> Poses: ...
-
-
-@dataclass(frozen=True)
-class FixedWait:
-    """Wait ``seconds`` after every command, however long the motion (the MATLAB's waits)."""
-
-    seconds_after: float
-
-    def seconds(self, packet: Packet) -> float:
-        return self.seconds_after
 
 
 @dataclass(frozen=True)
@@ -161,8 +153,6 @@ def calibrate(
         plant's own wait model (the whole motion, see the module docstring).
     on_move : called ``on_move(k, command, before, after)`` after each move (logging).
     """
-    from .. import Translate  # the package re-exports it wherever the commands live
-
     if moves < 1:
         raise ValueError(f"moves must be at least 1, got {moves}")
     unit_m = float(plant.unit_m)

@@ -9,6 +9,9 @@ wall clock paces the run; the start formation is then wherever the robots stand.
 Calibration, obstacles and moving goals come from :func:`features.extend.extend`, as on the
 other plants; calibration skips translations shorter than
 ``hardware.calibration_min_distance`` (the MATLAB's 0.084 ft guard, see :class:`_Guarded`).
+``hardware.timing = "matlab"`` waits a fixed 3.0 s after every command and, for the
+scenario's own policy, sends the straight before the turn (:class:`StraightFirst`), as
+the MATLAB's ``CL.state`` loop does; a policy passed in keeps its own order.
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ from ..config.scenario import Scenario
 from ..config.schema import ScenarioError
 from ..control.ensemble import EnsemblePolicy
 from ..core.commands import Command, Translate
-from ..core.contracts import Policy, Poses, Setup
+from ..core.contracts import Observation, Policy, Poses, Setup
 from ..features.calibration import OnlineCalibration, initial_belief
 from ..features.extend import extend
 from ..goals.fixed import goals_for
@@ -33,9 +36,9 @@ from .emulator import EmulatedFleet, ReadableLink
 from .links import Link, open_link
 from .mocap import MemoryMocap, UdpMocapReceiver
 from .packets import FOOT_M, WheelGeometry
-from .plant import SegbotPlant, WaitModel
+from .plant import FixedWait, SegbotPlant, Wait, WaitModel
 
-__all__ = ["build_segbot", "wheel_diameters"]
+__all__ = ["StraightFirst", "build_segbot", "wheel_diameters", "workspace_of"]
 
 
 def wheel_diameters(scenario: Scenario) -> np.ndarray:
@@ -44,6 +47,44 @@ def wheel_diameters(scenario: Scenario) -> np.ndarray:
     if hw.wheel_diameters_mm:
         return np.array(hw.wheel_diameters_mm, dtype=float)
     return np.full(scenario.robots.count, hw.nominal_diameter_mm)
+
+
+def workspace_of(scenario: Scenario) -> tuple[float, float] | None:
+    """``hardware.workspace_ft`` in scenario length units, or None (no limit)."""
+    hw = scenario.hardware
+    if not hw.workspace_ft:
+        return None
+    x_lim, y_lim = (v * FOOT_M / hw.unit_m for v in hw.workspace_ft)
+    return x_lim, y_lim
+
+
+def wait_of(scenario: Scenario, geometry: WheelGeometry) -> Wait:
+    """The post-command wait of ``hardware.timing``."""
+    hw = scenario.hardware
+    if hw.timing == "matlab":
+        return FixedWait()
+    return WaitModel(hw.wait_scale, hw.settle, geometry)
+
+
+class StraightFirst:
+    """A turn-then-translate policy's two commands in the MATLAB's order: straight, turn.
+
+    Stage 0 answers what the inner policy answers at stage 1 (its translation, from the
+    poses now) and stage 1 what it answers at stage 0 (its turn); later stages pass
+    through. The MATLAB computes ``dpos`` from the poses read just before the straight,
+    and so does this.
+    """
+
+    def __init__(self, inner: Policy) -> None:
+        self.inner = inner
+
+    def reset(self) -> None:
+        self.inner.reset()
+
+    def act(self, obs: Observation) -> Command | None:
+        if obs.stage in (0, 1):
+            return self.inner.act(dataclasses.replace(obs, stage=1 - obs.stage))
+        return self.inner.act(obs)
 
 
 def _open_links(scenario: Scenario) -> list[Link]:
@@ -104,18 +145,22 @@ def build_segbot(scenario: Scenario, rng: np.random.Generator,
     began = clock.now()
     plant = SegbotPlant(
         links, mocap, bodies, clock, unit_m=hw.unit_m, mocap_format=hw.mocap_format,
-        heading_offset=offset, timeout=hw.mocap_timeout,
-        wait=WaitModel(hw.wait_scale, hw.settle, geometry),
+        heading_offset=offset, up_axis=hw.mocap_up_axis, timeout=hw.mocap_timeout,
+        wait=wait_of(scenario, geometry), workspace=workspace_of(scenario),
+        stale_after=hw.stale_after, on_stale=hw.on_stale, stale_limit=hw.stale_limit,
     )
 
     def report() -> dict[str, Any]:
         out: dict[str, Any] = {
             "emulated": hw.emulate,
+            "timing": hw.timing,
             "links": list(hw.links),
             "wheel_diameters_mm": diameters.tolist(),
             "packets_sent": plant.packets_sent,
             "clipped_commands": plant.clipped,
             "mocap_frames": plant.frames_read,
+            "stale_pauses": plant.pauses,
+            "paused_seconds": plant.paused_seconds,
             "run_seconds": clock.now() - began,
         }
         if fleet is not None:
@@ -125,6 +170,8 @@ def build_segbot(scenario: Scenario, rng: np.random.Generator,
 
     belief = initial_belief(scenario.calibration, eps)
     chosen = policy or EnsemblePolicy.from_control(scenario.control, belief)
+    if policy is None and hw.timing == "matlab":
+        chosen = StraightFirst(chosen)
     setup = extend(scenario, Setup(plant=plant, policy=chosen, goals=goals_for(scenario),
                                    eps=eps, belief=belief, report=report))
     shortest = hw.calibration_min_distance

@@ -22,7 +22,8 @@ import math
 import re
 from collections.abc import Iterable
 
-from .. import ScenarioError, Translate, Turn
+from ..core.commands import Translate, Turn
+from ..core.errors import ScenarioError
 from .packets import FOOT_M, MAX_MAGNITUDE, SCALE
 
 __all__ = ["ScriptError", "parse_line", "parse_script"]

@@ -77,12 +77,20 @@ def test_poses_follow_rigid_body_ids_in_robot_order():
 
 
 def test_missing_robot_and_timeout_are_clear_errors():
-    plant, _, _ = bench([MemoryLink()], bodies=(1, 2, 3, 9), fleet_bodies=(1, 2, 3, 4))
-    with pytest.raises(HardwareError, match=r"rigid body 9 \(robot 3\) is not tracked; "
-                                            "bodies seen: 1, 2, 3, 4"):
+    plant, _, clock = bench([MemoryLink()], bodies=(1, 2, 3, 9), fleet_bodies=(1, 2, 3, 4))
+    with pytest.raises(HardwareError, match=r"rigid body 9 \(robot 3\) is not tracked for "
+                       r"30.\d s; bodies seen: 1, 2, 3, 4; gave up after 30 s"):
         plant.poses()
-    silent = SegbotPlant([MemoryLink()], MemoryMocap(), [1], ManualClock(), timeout=0.1)
-    with pytest.raises(HardwareError, match="no mocap frame"):
+    assert 30.5 < clock.now() < 31  # stale_after, then the stale_limit pause
+    stop, _, clock = bench([MemoryLink()], bodies=(1, 2, 3, 9), fleet_bodies=(1, 2, 3, 4))
+    stop.on_stale = "stop"
+    with pytest.raises(HardwareError, match=r"rigid body 9 \(robot 3\) is not tracked for "
+                       r"0.55 s; .*stopped, as hardware.on_stale = 'stop'"):
+        stop.poses()
+    silent = SegbotPlant([MemoryLink()], MemoryMocap(), [1], ManualClock(), timeout=0.1,
+                         stale_limit=2.0)
+    with pytest.raises(HardwareError, match="no mocap frame for 2.6 s .*waiting for rigid "
+                                            "body 1 \\(robot 0\\)"):
         silent.poses()
 
 

@@ -175,15 +175,25 @@ def test_a_full_port_is_a_write_timeout_not_a_hang(pty):
     end, path = pty
     link = serial.Serial(path, 57600, timeout=0.1, write_timeout=0.2)
     plant = SegbotPlant([link], MemoryMocap(), [1], ManualClock())
-    try:
-        while True:  # nobody reads the radio: fill the kernel's buffer
+    def fill():
+        while True:  # nobody reads the radio: fill the kernel's buffers
             try:
                 os.write(link.fileno(), b"\0" * 4096)
             except BlockingIOError:
+                return
+
+    try:
+        # the kernel may still move a little between the pty's two buffers after the
+        # fill, making room for one packet; a few rounds leave none
+        for _ in range(20):
+            fill()
+            try:
+                plant.execute(Turn(1.0))
+            except HardwareError as err:
+                assert str(err) == "link 0: write failed: Write timeout"
                 break
-        with pytest.raises(HardwareError, match="link 0: write failed: Write timeout"):
-            plant.execute(Turn(1.0))
-        assert plant.packets_sent == 0
+        else:
+            pytest.fail("20 packets went into a full pty without a write timeout")
     finally:
         plant.close()
 

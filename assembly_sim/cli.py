@@ -155,6 +155,9 @@ def build_parser() -> argparse.ArgumentParser:
     from .sweep.command import add_sweep_command
 
     add_reproduce_command(sub)
+    from .hardware.command import add_hw_command
+
+    add_hw_command(sub)
     add_sweep_command(sub)
     return parser
 

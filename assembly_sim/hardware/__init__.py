@@ -5,6 +5,11 @@
 * :mod:`.mocap`: NatNet / relay mocap frames (Appendix A.2.2), parse, encode, UDP.
 * :mod:`.plant`: ``SegbotPlant``, the Plant protocol on links + mocap + a clock.
 * :mod:`.emulator`: the emulated fleet, so the hardware path runs without hardware.
+* :mod:`.calibrate`: the MATLAB's calibrate mode (ten +-1 ft moves, median ratio -> eps).
+* :mod:`.script`: manual-mode command scripts (``turn 90deg``, ``drive 0.3``).
+* :mod:`.runlog`: ``log.jsonl``, every packet sent and frame received.
+* :mod:`.pty`: emulated radios on pseudo-terminals (``hw emulate``).
+* :mod:`.command`: ``assembly-sim hw run|calibrate|manual|emulate``.
 
 Importing this package needs only numpy and the standard library; pyserial is imported
 when a serial link is opened (:func:`.links.open_link`).
@@ -16,11 +21,12 @@ from .firmware import FirmwareParams, PacketParser, SegbotFirmware, motion_time
 from .links import MemoryLink, open_link
 from .mocap import MemoryMocap, MocapFrame, UdpMocapReceiver, UdpMocapSender
 from .packets import Packet, PacketError, WheelGeometry, decode, encode
-from .plant import HardwareError, SegbotPlant, WaitModel
+from .plant import FixedWait, HardwareError, SegbotPlant, WaitModel
+from .runlog import RunLog
 
 __all__ = [
-    "EmulatedFleet", "FirmwareParams", "HardwareError", "ManualClock", "MemoryLink",
-    "MemoryMocap", "MocapFrame", "Packet", "PacketError", "PacketParser", "SegbotFirmware",
-    "SegbotPlant", "UdpMocapReceiver", "UdpMocapSender", "WaitModel", "WallClock",
-    "WheelGeometry", "decode", "encode", "motion_time", "open_link",
+    "EmulatedFleet", "FirmwareParams", "FixedWait", "HardwareError", "ManualClock",
+    "MemoryLink", "MemoryMocap", "MocapFrame", "Packet", "PacketError", "PacketParser",
+    "RunLog", "SegbotFirmware", "SegbotPlant", "UdpMocapReceiver", "UdpMocapSender",
+    "WaitModel", "WallClock", "WheelGeometry", "decode", "encode", "motion_time", "open_link",
 ]

@@ -53,6 +53,11 @@ def build(scenario: Scenario, rng: np.random.Generator, policy: Policy | None = 
     return setup
 
 
+def _number(value: np.ndarray) -> Any:
+    """A float for one ensemble; the ``(batch,)`` array for a batch of them."""
+    return float(value) if np.ndim(value) == 0 else np.array(value)
+
+
 class _Recorder:
     """The history of a run: error curves at sampled steps, pose samples, commands sent."""
 
@@ -72,9 +77,9 @@ class _Recorder:
         if k in self.error_at:
             dx, dy = x - goal[..., 0], y - goal[..., 1]
             self.errors["step"].append(k)
-            self.errors["md"].append(float(mean_distance(dx, dy)))
-            self.errors["msd"].append(float(mean_squared(dx, dy)))
-            self.errors["v"].append(float(lyapunov(dx, dy, setup.eps)))
+            self.errors["md"].append(_number(mean_distance(dx, dy)))
+            self.errors["msd"].append(_number(mean_squared(dx, dy)))
+            self.errors["v"].append(_number(lyapunov(dx, dy, setup.eps)))
         if k == 0 or k == self.steps or (self.poses_every and k % self.poses_every == 0):
             for key, value in (("x", x), ("y", y), ("theta", theta)):
                 self.poses[key].append(np.array(value))

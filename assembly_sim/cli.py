@@ -1,6 +1,7 @@
 """The ``assembly-sim`` command line: thin calls into the library.
 
-Exit codes: 0 success, 1 a regression found (``check``), 2 bad input, 130 interrupted.
+Exit codes: 0 success, 1 a regression found (``check``), 2 bad input, 3 a run failed
+(``reproduce``, ``sweep``), 130 interrupted.
 """
 
 from __future__ import annotations
@@ -155,7 +156,7 @@ def build_parser() -> argparse.ArgumentParser:
     from .sweep.command import add_sweep_command
 
     add_reproduce_command(sub)
-    from .hardware.command import add_hw_command
+    from .hw_command import add_hw_command
 
     add_hw_command(sub)
     add_sweep_command(sub)

@@ -16,7 +16,7 @@ import pytest
 from assembly_sim import load
 from assembly_sim.cli import main
 from assembly_sim.hardware import EmulatedFleet, HardwareError, ManualClock, MemoryMocap
-from assembly_sim.hardware.command import manual_mode
+from assembly_sim.hw_command import manual_mode
 from assembly_sim.hardware.links import open_link
 from assembly_sim.hardware.plant import SegbotPlant
 from assembly_sim.hardware.pty import PtyRadio

@@ -27,13 +27,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..core.errors import RunError, ScenarioError
+from .core.errors import RunError, ScenarioError
 
 if TYPE_CHECKING:
-    from ..config.scenario import Scenario
-    from ..core.contracts import Setup
-    from .plant import SegbotPlant
-    from .runlog import RunLog
+    from .config.scenario import Scenario
+    from .core.contracts import Setup
+    from .hardware.plant import SegbotPlant
+    from .hardware.runlog import RunLog
 
 __all__ = ["add_hw_command", "calibrate_mode", "emulate_mode", "manual_mode", "run_mode"]
 
@@ -43,7 +43,7 @@ RUN_FAILED = 3
 
 # -- shared pieces ------------------------------------------------------------------------
 def _scenario(args: argparse.Namespace) -> Scenario:
-    from ..config.scenario import load
+    from .config.scenario import load
 
     scenario = load(args.scenario, tuple(args.set or ()))
     if scenario.engine != "segbot":
@@ -53,8 +53,8 @@ def _scenario(args: argparse.Namespace) -> Scenario:
 
 
 def _out_dir(out: str | Path) -> Path:
-    from ..storage import prepare_out_dir
-    from .runlog import LOG_NAME
+    from .storage import prepare_out_dir
+    from .hardware.runlog import LOG_NAME
 
     folder = prepare_out_dir(out)
     if (folder / LOG_NAME).exists():
@@ -64,13 +64,13 @@ def _out_dir(out: str | Path) -> Path:
 
 
 def _build(scenario: Scenario) -> Setup:
-    from ..runtime.loop import build
+    from .runtime.loop import build
 
     return build(scenario, np.random.default_rng(scenario.seed))
 
 
 def _plant(setup: Setup) -> SegbotPlant:
-    from .plant import SegbotPlant
+    from .hardware.plant import SegbotPlant
 
     plant = setup.plant
     if not isinstance(plant, SegbotPlant):
@@ -80,7 +80,7 @@ def _plant(setup: Setup) -> SegbotPlant:
 
 def _open_log(folder: Path, plant: SegbotPlant, scenario: Scenario, mode: str,
               **extra: Any) -> RunLog:
-    from .runlog import LOG_NAME, RunLog
+    from .hardware.runlog import LOG_NAME, RunLog
 
     hw = scenario.hardware
     log = RunLog(folder / LOG_NAME, {
@@ -94,7 +94,7 @@ def _open_log(folder: Path, plant: SegbotPlant, scenario: Scenario, mode: str,
 
 
 def _write_json(path: Path, data: dict[str, Any]) -> None:
-    from ..storage import atomic_path
+    from .storage import atomic_path
 
     with atomic_path(path) as tmp:
         tmp.write_text(json.dumps(data, indent=1, allow_nan=False) + "\n", encoding="utf-8")
@@ -130,8 +130,8 @@ def run_mode(scenario: Scenario, out: str | Path, *, setup: Setup | None = None,
              quiet: bool = False) -> Path:
     """Automatic mode: ``scenario`` run to the end, with ``summary.json``, ``history.npz``
     and ``log.jsonl`` in ``out``."""
-    from ..runtime.loop import Run
-    from ..storage import write_result
+    from .runtime.loop import Run
+    from .storage import write_result
 
     folder = _out_dir(out)
     setup = setup or _build(scenario)
@@ -159,8 +159,8 @@ def calibrate_mode(scenario: Scenario, out: str | Path, *, wait: float | None = 
                    moves: int | None = None, setup: Setup | None = None,
                    quiet: bool = False) -> Path:
     """Calibrate mode: the MATLAB's moves; writes ``calibration.toml`` and ``log.jsonl``."""
-    from ..storage import atomic_path
-    from .calibrate import MATLAB_MOVES, MATLAB_WAIT, calibrate
+    from .storage import atomic_path
+    from .hardware.calibrate import MATLAB_MOVES, MATLAB_WAIT, calibrate
 
     folder = _out_dir(out)
     setup = setup or _build(scenario)
@@ -200,7 +200,7 @@ def manual_mode(scenario: Scenario, script: str | Iterable[str], out: str | Path
                 source: str = "script", setup: Setup | None = None,
                 quiet: bool = False) -> Path:
     """Manual mode: every command of ``script`` in order, the poses after each logged."""
-    from .script import parse_script
+    from .hardware.script import parse_script
 
     commands = parse_script(script, scenario.hardware.unit_m, source)  # exit 2 before any send
     folder = _out_dir(out)
@@ -240,12 +240,12 @@ def manual_mode(scenario: Scenario, script: str | Iterable[str], out: str | Path
 def emulate_mode(scenario: Scenario, *, seconds: float | None = None, rate: float = 100.0,
                  shared: bool = False, out: Callable[[str], None] = print) -> int:
     """An emulated fleet on ptys + UDP mocap on the wall clock; returns packets received."""
-    from ..goals.formations import formation_headings, formation_points
-    from .emulator import EmulatedFleet
-    from .engine import wheel_diameters
-    from .mocap import UdpMocapSender
-    from .packets import WheelGeometry
-    from .pty import PtyRadio
+    from .goals.formations import formation_headings, formation_points
+    from .hardware.emulator import EmulatedFleet
+    from .hardware.engine import wheel_diameters
+    from .hardware.mocap import UdpMocapSender
+    from .hardware.packets import WheelGeometry
+    from .hardware.pty import PtyRadio
 
     hw, n = scenario.hardware, scenario.robots.count
     rng = np.random.default_rng(scenario.seed)

@@ -1,18 +1,30 @@
 """The ``assembly-sim`` command line: thin calls into the library.
 
-Exit codes: 0 success, 1 a regression found (``check``), 2 bad input, 3 a run failed
-(``reproduce``, ``sweep``), 130 interrupted.
+Exit codes (README, Reliability), decided in one place, :func:`main`:
+
+* 0 success; 1 a regression found (``check``);
+* 2 input rejected before anything ran (:class:`ScenarioError`);
+* 3 the run failed while running (:class:`RunError`, an OS error while writing outputs,
+  out of memory);
+* 130 / 143 interrupted by SIGINT / SIGTERM (both raise :class:`Interrupted`, so every
+  cleanup written for Ctrl-C also runs on SIGTERM).
+
+Every failure is one line on stderr; ``--debug`` adds the traceback.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 import tomllib
-from collections.abc import Callable, Sequence
+import traceback
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from typing import Any
 
-from .config.schema import ScenarioError
+from .core.errors import RunError, ScenarioError
 
 __all__ = ["main"]
 
@@ -132,6 +144,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Steer many robots with one shared command.",
     )
     parser.add_argument("--version", action="version", version=f"assembly-sim {__version__}")
+    parser.add_argument("--debug", action="store_true",
+                        help="show the traceback of a failure (give it before COMMAND)")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("run", help="run a scenario headless and write its results")
@@ -163,24 +177,111 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM, raised where the program is; ``signum`` says which."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+@contextmanager
+def _signals_raise() -> Iterator[None]:
+    """Turn the first SIGINT or SIGTERM into :class:`Interrupted`; restore on exit.
+
+    Later signals are ignored, so the cleanup that the first one starts (temporary files
+    removed, ports closed) is not itself cut short. A SIGINT that the parent process set
+    to be ignored (a background job) stays ignored. Outside the main thread (``main``
+    called from a thread) signals cannot be handled and nothing is changed.
+    """
+    fired: list[int] = []
+
+    def handler(signum: int, frame: Any) -> None:
+        if not fired:
+            fired.append(signum)
+            raise Interrupted(signum)
+
+    wanted = [signal.SIGTERM]
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        wanted.append(signal.SIGINT)
+    previous: dict[int, Any] = {}
+    try:
+        for signum in wanted:
+            previous[signum] = signal.signal(signum, handler)
+    except ValueError:  # not the main thread
+        pass
+    try:
+        yield
+    finally:
+        for signum, old in previous.items():
+            signal.signal(signum, old)
+
+
+def _one_line(err: BaseException) -> str:
+    """The error's message as one printable line (user text may hold newlines)."""
+    text = str(err) or type(err).__name__
+    text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in text.strip())
+    return text if len(text) <= 1000 else text[:1000] + "..."
+
+
+def _os_error_line(err: OSError) -> str:
+    """An OS error while writing outputs, naming the path."""
+    where = err.filename if err.filename is not None else None
+    what = err.strerror or _one_line(err)
+    return f"{where}: {what}" if where is not None else what
+
+
+def _exit_code(err: BaseException) -> tuple[int, str | None]:
+    """(exit code, line for stderr) of an exception that reached :func:`main`."""
+    if isinstance(err, ScenarioError):
+        return 2, f"error: {_one_line(err)}"
+    if isinstance(err, RunError):
+        return 3, f"run failed: {_one_line(err)}"
+    if isinstance(err, Interrupted):
+        code = 128 + err.signum
+        return code, (f"interrupted ({signal.Signals(err.signum).name}); nothing was written "
+                      "under the final names")
+    if isinstance(err, KeyboardInterrupt):
+        return 130, "interrupted; nothing was written under the final names"
+    if isinstance(err, MemoryError):
+        return 3, "run failed: out of memory"
+    if isinstance(err, OSError):
+        return 3, f"run failed: {_one_line(RuntimeError(_os_error_line(err)))}"
+    return 70, (f"internal error (a bug; --debug shows the traceback): "
+                f"{type(err).__name__}: {_one_line(err)}")
+
+
+def _quiet_stdout() -> None:
+    """The reader of stdout went away (``assembly-sim list | head``): stop quietly."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code (see the module docstring)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     func: Callable[[argparse.Namespace], int] = args.func
     try:
-        return func(args)
-    except ScenarioError as err:
-        print(f"assembly-sim: error: {err}", file=sys.stderr)
-        return 2
+        with _signals_raise():
+            try:
+                return func(args)
+            finally:
+                # Flushed here, so a closed pipe shows up while BrokenPipeError is handled.
+                sys.stdout.flush()
     except BrokenPipeError:
-        # The reader went away (e.g. `assembly-sim list | head`): stop quietly.
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
+        _quiet_stdout()
         return 0
-    except KeyboardInterrupt:
-        print("assembly-sim: interrupted; nothing was written under the final names",
-              file=sys.stderr)
-        return 130
+    except (Exception, KeyboardInterrupt) as err:  # noqa: BLE001  (the one place exit codes are decided)
+        code, line = _exit_code(err)
+        if args.debug:
+            traceback.print_exc()
+        if line is not None:
+            print(f"assembly-sim: {line}", file=sys.stderr)
+        return code
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -5,6 +5,10 @@ A section is a frozen dataclass; its fields' type hints say what a key accepts, 
 (exclusive), ``choices``. Every failure raises :class:`ScenarioError` with one line that
 names the source, the dotted key, what was given and what is allowed; unknown keys get a
 did-you-mean.
+
+Every key also has the fixed limits of :mod:`config.limits`, metadata or not: a number's
+magnitude (``MAX_ABS`` for floats, int64 for integers), a string's length (``chars``,
+default ``MAX_TEXT``) and a list's length (``items``, default ``MAX_ITEMS``).
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ import typing
 from typing import Any, Literal, TypeGuard, get_args, get_origin, get_type_hints
 
 from ..core.errors import ScenarioError
+from .limits import MAX_ABS, MAX_ITEMS, MAX_SEED, MAX_TEXT
 
 __all__ = [
     "ScenarioError", "bound", "check_fields", "describe", "dotted_keys", "parse", "value_type_of",
@@ -131,15 +136,40 @@ def _coerce(value: Any, hint: Any, where: str, source: str) -> Any:
     raise TypeError(f"unsupported type hint {hint!r}")
 
 
-def _check_limits(value: Any, meta: typing.Mapping[str, Any], key: str, source: str) -> None:
+def _check_size(value: Any, meta: typing.Mapping[str, Any], key: str, source: str) -> None:
+    """A string's length and a list's length against ``chars`` / ``items`` (or the defaults)."""
+    if isinstance(value, str) and len(value) > meta.get("chars", MAX_TEXT):
+        raise ScenarioError(f"{source}: {key} has {len(value)} characters; at most "
+                            f"{meta.get('chars', MAX_TEXT)} are allowed")
+    if isinstance(value, tuple):
+        if len(value) > meta.get("items", MAX_ITEMS):
+            raise ScenarioError(f"{source}: {key} has {len(value)} entries; at most "
+                                f"{meta.get('items', MAX_ITEMS)} are allowed")
+        for item in value:
+            if isinstance(item, (str, tuple)):
+                _check_size(item, {}, key, source)
+
+
+def _check_limits(value: Any, meta: typing.Mapping[str, Any], key: str, source: str,
+                  top: bool = True) -> None:
+    if top:
+        _check_size(value, meta, key, source)
     items = value if isinstance(value, tuple) else (value,)
     for item in items:
         if isinstance(item, tuple):
-            _check_limits(item, meta, key, source)
+            _check_limits(item, meta, key, source, top=False)
             continue
         if isinstance(item, float) and math.isinf(item) and not meta.get("inf"):
             raise ScenarioError(f"{source}: {key} = {item!r} is not allowed; expected a finite "
                                 "number")
+        # Fixed magnitudes, so that no input alone overflows a float or an int64.
+        if isinstance(item, float) and math.isfinite(item) and abs(item) > MAX_ABS:
+            raise ScenarioError(f"{source}: {key} = {item!r} is out of range; allowed: "
+                                f"|x| <= {MAX_ABS:g}")
+        if isinstance(item, int) and not isinstance(item, bool) and abs(item) > MAX_SEED:
+            shown = repr(item) if item.bit_length() <= 128 else f"<{item.bit_length()}-bit integer>"
+            raise ScenarioError(f"{source}: {key} = {shown} is out of range; allowed: "
+                                f"|n| <= {MAX_SEED} (int64)")
         problems = {
             "min": lambda v, m: v >= m,
             "max": lambda v, m: v <= m,
@@ -164,7 +194,7 @@ def check_fields(obj: Any, prefix: str) -> None:
     """
     for f in dataclasses.fields(obj):
         value = getattr(obj, f.name)
-        if f.metadata and value is not None:
+        if value is not None:
             _check_limits(value, f.metadata, f"{prefix}.{f.name}", "parameters")
 
 

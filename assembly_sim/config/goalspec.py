@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .limits import MAX_GOAL_STEPS, MAX_POLYLINE
 from .schema import ScenarioError, bound
 
 __all__ = ["ArcSpec", "GoalPhase", "GoalSegment"]
@@ -47,7 +48,7 @@ class GoalSegment:
     move_by: tuple[float, float] | None = None
     arc: ArcSpec | None = None
     hold: bool = False
-    polyline: tuple[tuple[float, float], ...] = ()
+    polyline: tuple[tuple[float, float], ...] = bound((), items=MAX_POLYLINE)
 
     def __post_init__(self) -> None:
         given = [self.move_to is not None, self.move_by is not None, self.arc is not None,
@@ -62,5 +63,5 @@ class GoalSegment:
 class GoalPhase:
     """Control steps up to (not including) ``until``; ``segments[i]`` moves robot i's goal."""
 
-    until: int = bound(min=1)
+    until: int = bound(min=1, max=MAX_GOAL_STEPS)
     segments: tuple[GoalSegment, ...] = ()

@@ -13,6 +13,7 @@ import math
 import tomllib
 import types
 import typing
+import unicodedata
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,6 +22,7 @@ from typing import Any, Literal, get_args, get_origin
 import numpy as np
 
 from ..core.registry import DEFAULT_ENGINE, ENGINES
+from . import limits as L
 from .goalspec import GoalPhase
 from .schema import (
     ScenarioError,
@@ -63,7 +65,7 @@ class Robots:
     ``epsilon``, when given, lists each robot's eps explicitly and overrides ``delta``.
     """
 
-    count: int = bound(120, min=1)
+    count: int = bound(120, min=1, max=L.MAX_ROBOTS)
     delta: float = bound(0.5, min=0.0, lt=1.0)
     epsilon: tuple[float, ...] | None = bound(None, gt=0.0)
     #: > 0: car-like vehicles that turn on circles of this radius (sec. 3.2, Fig. 3.3);
@@ -102,10 +104,10 @@ class Noise:
     kinematic plant takes this section as it is (``kinematic.OdometryNoise``).
     """
 
-    alpha1: float = bound(0.0, min=0.0)
-    alpha2: float = bound(0.0, min=0.0)
-    alpha3: float = bound(0.0, min=0.0)
-    alpha4: float = bound(0.0, min=0.0)
+    alpha1: float = bound(0.0, min=0.0, max=L.MAX_NOISE)
+    alpha2: float = bound(0.0, min=0.0, max=L.MAX_NOISE)
+    alpha3: float = bound(0.0, min=0.0, max=L.MAX_NOISE)
+    alpha4: float = bound(0.0, min=0.0, max=L.MAX_NOISE)
 
     @property
     def is_zero(self) -> bool:
@@ -122,7 +124,7 @@ class Control:
     unidirectional: bool = False
     dispersion: bool = False
     #: k > 0: least-squares open-loop control over k steps (eq. 2.17) instead of feedback
-    horizon: int = bound(0, min=0)
+    horizon: int = bound(0, min=0, max=L.MAX_HORIZON)
 
 
 Shape = Literal[
@@ -147,7 +149,7 @@ class Formation:
     """
 
     shape: Shape = "word"
-    text: str = "ROBOTICS"
+    text: str = bound("ROBOTICS", chars=L.MAX_WORD)
     center: tuple[float, float] = (200.0, 60.0)
     width: float = bound(400.0, gt=0.0)
     height: float = bound(100.0, gt=0.0)
@@ -156,11 +158,14 @@ class Formation:
     points: tuple[tuple[float, float], ...] = ()
     heading: float = 0.0
     headings: Headings = "constant"
-    phases: tuple[GoalPhase, ...] = ()
+    phases: tuple[GoalPhase, ...] = bound((), items=L.MAX_PHASES)
 
     def __post_init__(self) -> None:
-        if self.shape == "word" and not self.text.strip():
-            raise ScenarioError('text is empty; shape = "word" needs letters')
+        # Spaces, controls and format characters (a zero-width space) draw no outline.
+        if self.shape == "word" and not any(
+                unicodedata.category(c)[0] not in "ZC" for c in self.text):
+            raise ScenarioError(f'text = {self.text!r} has no visible letter; shape = "word" '
+                                'needs letters')
 
 
 @dataclass(frozen=True)
@@ -169,7 +174,7 @@ class Record:
     step always included), and the poses every ``poses_every`` control steps (0 = only
     the start and the end; rendering sets it)."""
 
-    error_samples: int = bound(2000, min=2)
+    error_samples: int = bound(2000, min=2, max=L.MAX_ERROR_SAMPLES)
     poses_every: int = bound(0, min=0)
 
 
@@ -220,11 +225,11 @@ class Continuous:
     ``logspace(0, 5, 1000)``).
     """
 
-    t_end: float = bound(1e5, gt=0.0)
+    t_end: float = bound(1e5, gt=0.0, max=L.MAX_T_END)
     rtol: float = bound(1e-7, gt=0.0, lt=1.0)
     atol: float = bound(1e-7, gt=0.0)
     u2: Literal["constant", "cos_sqrt"] = "cos_sqrt"
-    samples: int = bound(1000, min=2)
+    samples: int = bound(1000, min=2, max=L.MAX_SAMPLES)
 
 
 #: The thesis demo's box and diamond start poses ``[x, y, angle]`` (Appendix A.1.3).
@@ -288,14 +293,14 @@ class Physics:
     part_density: float = bound(0.2, gt=0.0)
     contact_friction: float = bound(0.2, min=0.0)
     dt: float = bound(1.0 / 60.0, gt=0.0)
-    iterations: int = bound(10, min=1)
+    iterations: int = bound(10, min=1, max=L.MAX_ITERATIONS)
     translate_gain: float = bound(0.8, gt=0.0, max=10.0)
     impulse_noise: float = bound(0.0, min=0.0)
     wait_factor: float | None = bound(None, gt=0.0)
     collision_slop: float = bound(0.01, min=0.0)
-    goal_steps_per_control_step: int = bound(2, min=1)
+    goal_steps_per_control_step: int = bound(2, min=1, max=L.MAX_GOAL_STEPS_PER_CONTROL_STEP)
     box: tuple[float, float, float, float] = THESIS_BOX
-    parts: tuple[tuple[float, float, float], ...] = THESIS_PARTS
+    parts: tuple[tuple[float, float, float], ...] = bound(THESIS_PARTS, items=L.MAX_PARTS)
     spread_tol: float = bound(SPREAD_TOL, gt=0.0)
     angle_tol_deg: float = bound(ANGLE_TOL_DEG, gt=0.0)
 
@@ -333,16 +338,16 @@ class Hardware:
     """
 
     links: tuple[str, ...] = ("loop://",)
-    baud: int = bound(57600, min=1)
+    baud: int = bound(57600, min=1, max=L.MAX_BAUD)
     mocap_port: int = bound(3500, min=1, max=65535)
-    mocap_host: str = "127.0.0.1"
+    mocap_host: str = bound("127.0.0.1", chars=253)  # the longest DNS name
     mocap_format: Literal["relay", "natnet"] = "relay"
     mocap_timeout: float = bound(1.0, gt=0.0, max=60.0)
-    rigid_bodies: tuple[int, ...] = bound((), min=1)
-    wheel_diameters_mm: tuple[float, ...] = bound((), gt=0.0)
-    nominal_diameter_mm: float = bound(101.6, gt=0.0)
-    ticks_per_rev: int = bound(564, min=1)
-    wheel_base_mm: float = bound(138.86, gt=0.0)
+    rigid_bodies: tuple[int, ...] = bound((), min=1, max=L.MAX_RIGID_BODY_ID)
+    wheel_diameters_mm: tuple[float, ...] = bound((), gt=0.0, max=L.MAX_WHEEL_MM)
+    nominal_diameter_mm: float = bound(101.6, gt=0.0, max=L.MAX_WHEEL_MM)
+    ticks_per_rev: int = bound(564, min=1, max=L.MAX_TICKS_PER_REV)
+    wheel_base_mm: float = bound(138.86, gt=0.0, max=L.MAX_WHEEL_MM)
     unit_m: float = bound(1.0, gt=0.0)
     heading_offset_deg: float = bound(90.0, min=-360.0, max=360.0)
     wait_scale: float = bound(1.25, min=1.0, max=10.0)
@@ -376,12 +381,12 @@ class Hardware:
 class Scenario:
     """One experiment: which plant, which ensemble, which task, which policy."""
 
-    name: str
+    name: str = bound(chars=L.MAX_NAME)
     description: str = ""
     #: one of the registry's engines (``core.registry.ENGINES``)
     engine: str = bound(DEFAULT_ENGINE, choices=tuple(ENGINES))
-    seed: int = bound(0, min=0)
-    steps: int = bound(1000, min=1, max=10_000_000)
+    seed: int = bound(0, min=0, max=L.MAX_SEED)
+    steps: int = bound(1000, min=1, max=L.MAX_CONTROL_STEPS)
     robots: Robots = field(default_factory=Robots)
     noise: Noise = field(default_factory=Noise)
     control: Control = field(default_factory=Control)
@@ -393,7 +398,7 @@ class Scenario:
     continuous: Continuous = field(default_factory=Continuous)
     physics: Physics = field(default_factory=Physics)
     hardware: Hardware = field(default_factory=Hardware)
-    obstacles: tuple[Obstacle, ...] = ()
+    obstacles: tuple[Obstacle, ...] = bound((), items=L.MAX_OBSTACLES)
     avoidance: Avoidance = field(default_factory=Avoidance)
     calibration: Calibration = field(default_factory=Calibration)
 

@@ -46,6 +46,7 @@ __all__ = [
     "golden_run_from_summary",
     "read_golden",
     "rotational_symmetry",
+    "safe_name",
     "update_golden",
 ]
 
@@ -205,47 +206,114 @@ def _fail(path: Path, what: str) -> ScenarioError:
     return ScenarioError(f"{path}: {what}")
 
 
+#: what a scenario name may look like when a path is built from it
+_SAFE_NAME = re.compile(r"[A-Za-z0-9_.-]+(/[A-Za-z0-9_.-]+)*")
+#: largest rotational symmetry :func:`rotational_symmetry` finds
+MAX_SYMMETRY = 12
+
+
+def safe_name(name: str) -> str:
+    """``name`` if it can name a file under a folder without leaving it, else an error.
+
+    Letters, digits, ``-``, ``_``, ``.`` and ``/`` between parts; no part ``.`` or ``..``.
+
+    >>> safe_name("thesis/least_squares")
+    'thesis/least_squares'
+    """
+    if (not isinstance(name, str) or not _SAFE_NAME.fullmatch(name)
+            or any(part in (".", "..") for part in name.split("/"))):
+        raise ScenarioError(
+            f"scenario name {name!r} cannot name a golden file: use letters, digits, '-', "
+            "'_', '.' and '/' between parts, with no '..' part (or give --golden FILE)")
+    return name
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool) and \
+        math.isfinite(value)
+
+
+def _whole(value: Any, what: str, low: int, high: int | None = None) -> int:
+    if not isinstance(value, int) or isinstance(value, bool) or value < low or (
+            high is not None and value > high):
+        top = f"..{high}" if high is not None else " or more"
+        raise ValueError(f"{what} = {json.dumps(value)[:40]}: expected a whole number "
+                         f"{low}{top}")
+    return value
+
+
+def _poses(value: Any, what: str) -> list[list[float]]:
+    if not isinstance(value, list):
+        raise ValueError(f"{what}: expected a list of [x, y, angle]")
+    for pose in value:
+        if not (isinstance(pose, list) and len(pose) == 3 and all(map(_is_number, pose))):
+            raise ValueError(f"{what}: a pose is not [x, y, angle] of finite numbers")
+    return value
+
+
+def _golden_run(entry: Any) -> GoldenRun:
+    if not isinstance(entry, dict):
+        raise ValueError("expected an object")
+    overrides = entry.get("set", [])
+    if not isinstance(overrides, list) or not all(isinstance(v, str) for v in overrides):
+        raise ValueError("set: expected a list of 'KEY=VALUE' strings")
+    assembly = entry.get("assembly", {})
+    if not isinstance(assembly, dict) or not all(
+            isinstance(v, bool) if k == "success" else _is_number(v)
+            for k, v in assembly.items()):
+        raise ValueError("assembly: expected an object of numbers and a true/false success")
+    unknown = set(assembly) - {"corner_spread", "orientation_error_deg", "success"}
+    if unknown:
+        raise ValueError(f"assembly: unknown keys {sorted(unknown)}")
+    steps = entry.get("steps")
+    for key in ("seed", "parts", "robots"):
+        if key not in entry:
+            raise ValueError(f"no {key!r}")
+    return GoldenRun(
+        seed=_whole(entry["seed"], "seed", -(2**63), 2**64 - 1),
+        set=tuple(overrides),
+        parts=_poses(entry["parts"], "parts"),
+        robots=_poses(entry["robots"], "robots"),
+        part_symmetry=_whole(entry.get("part_symmetry", 1), "part_symmetry", 1,
+                             MAX_SYMMETRY),
+        assembly=dict(assembly),
+        steps=None if steps is None else _whole(steps, "steps", 0),
+    )
+
+
 def read_golden(path: str | Path) -> tuple[str, Tolerance, list[GoldenRun]]:
-    """Parse and validate a golden file: ``(scenario name, tolerance, runs)``."""
+    """Parse and validate a golden file: ``(scenario name, tolerance, runs)``.
+
+    The file is untrusted input: anything malformed is a one-line :class:`ScenarioError`.
+    """
+    from .storage import read_json_file
+
     path = Path(path)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise _fail(path, "no such golden file (create it with --update)") from None
-    except json.JSONDecodeError as err:
-        raise _fail(path, f"not valid JSON (line {err.lineno}, column {err.colno}): {err.msg}")\
-            from None
-    except UnicodeDecodeError as err:
-        raise _fail(path, f"not UTF-8 text (byte {err.start})") from None
+    data = read_json_file(path, " (create it with --update)")
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise _fail(path, f"format: expected {FORMAT!r}")
-    try:
-        tol = Tolerance(**{k: None if v is None else float(v)
-                           for k, v in data.get("tolerance", {}).items()})
-    except (TypeError, ValueError) as err:
-        allowed = ", ".join(Tolerance.__dataclass_fields__)
-        raise _fail(path, f"tolerance: expected numbers or null for {allowed} ({err})") \
-            from None
-    if any(v is not None and not v >= 0 for v in asdict(tol).values()):
-        raise _fail(path, "tolerance: values must be >= 0 (or null: not checked)")
-    runs = []
-    for i, entry in enumerate(data.get("runs", [])):
-        try:
-            run = GoldenRun(
-                seed=int(entry["seed"]), set=tuple(entry.get("set", ())),
-                parts=entry["parts"], robots=entry["robots"],
-                part_symmetry=int(entry.get("part_symmetry", 1)),
-                assembly=dict(entry.get("assembly", {})),
-                steps=None if entry.get("steps") is None else int(entry["steps"]),
-            )
-            for pose in (*run.parts, *run.robots):
-                if len(pose) != 3 or not all(isinstance(v, (int, float)) for v in pose):
-                    raise ValueError("a pose is not [x, y, angle]")
-        except (KeyError, TypeError, ValueError) as err:
-            raise _fail(path, f"runs[{i}]: malformed entry ({err})") from None
-        runs.append(run)
     if not isinstance(data.get("scenario"), str):
         raise _fail(path, "scenario: expected the scenario's name (a string)")
+    allowed = ", ".join(Tolerance.__dataclass_fields__)
+    given = data.get("tolerance", {})
+    if not isinstance(given, dict) or not all(
+            v is None or _is_number(v) for v in given.values()):
+        raise _fail(path, f"tolerance: expected an object of numbers or null for {allowed}")
+    try:
+        tol = Tolerance(**{k: None if v is None else float(v) for k, v in given.items()})
+    except TypeError:
+        raise _fail(path, f"tolerance: unknown keys; expected {allowed}") from None
+    if any(v is not None and not v >= 0 for v in asdict(tol).values()):
+        raise _fail(path, "tolerance: values must be >= 0 (or null: not checked)")
+    entries = data.get("runs", [])
+    if not isinstance(entries, list):
+        raise _fail(path, "runs: expected a list of runs")
+    runs = []
+    for i, entry in enumerate(entries):
+        try:
+            runs.append(_golden_run(entry))
+        except ValueError as err:
+            raise _fail(path, f"runs[{i}]: malformed entry ({err})") from None
     return data["scenario"], tol, runs
 
 
@@ -287,8 +355,11 @@ class CheckOutcome:
 
 
 def default_golden_path(scenario_name: str) -> Path:
-    """``tests/goldens/<scenario name>.json`` under the current directory."""
-    return Path("tests") / "goldens" / f"{scenario_name}.json"
+    """``tests/goldens/<scenario name>.json`` under the current directory.
+
+    A name that would leave that folder (``../x``, ``/etc/x``) is a :class:`ScenarioError`.
+    """
+    return Path("tests") / "goldens" / f"{safe_name(scenario_name)}.json"
 
 
 def find_golden(scenario_name: str) -> Path:
@@ -337,6 +408,14 @@ def check(
         if want.steps is not None and want.steps != scenario.steps:
             raise _fail(path, f"the entry for seed {scenario.seed} was recorded with steps = "
                               f"{want.steps}, this run has steps = {scenario.steps}")
+    else:  # the file to rewrite must be writable and, if it exists, this scenario's
+        from .storage import check_target
+
+        check_target(path, "--golden")
+        if path.exists():
+            name, _, _ = read_golden(path)
+            if name != scenario.name:
+                raise _fail(path, f"is the golden of scenario {name!r}, not {scenario.name!r}")
     got = golden_run_from_summary(run(scenario).summary, overrides)
     if update or want is None:
         update_golden(path, scenario.name, got)
@@ -346,7 +425,7 @@ def check(
 
 def update_golden(path: str | Path, scenario: str, got: GoldenRun) -> None:
     """Add or replace the run's entry, keeping the file's tolerances and other runs."""
-    from .storage import atomic_path
+    from .storage import Outputs
 
     path = Path(path)
     tol = Tolerance()
@@ -360,9 +439,9 @@ def update_golden(path: str | Path, scenario: str, got: GoldenRun) -> None:
     runs.sort(key=lambda r: r.seed)
     data = {"format": FORMAT, "scenario": scenario, "tolerance": asdict(tol),
             "runs": [_run_dict(r) for r in runs]}
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(path) as tmp:
-        tmp.write_text(_dumps(data) + "\n", encoding="utf-8")
+    text = _dumps(data) + "\n"
+    with Outputs() as outputs:
+        outputs.write_text(path, text)
 
 
 def _run_dict(run: GoldenRun) -> dict[str, Any]:
@@ -373,7 +452,9 @@ def _run_dict(run: GoldenRun) -> dict[str, Any]:
 
 def _dumps(data: dict[str, Any]) -> str:
     """JSON with one pose per line: readable, and a moved pose is a one-line diff."""
-    text = json.dumps(data, indent=2)
+    from .storage import dumps_strict
+
+    text = dumps_strict(data, "golden", indent=2)
     # Collapse innermost [x, y, angle] lists onto one line.
     return re.sub(r"\[\s+([-\d.eE+]+),\s+([-\d.eE+]+),\s+([-\d.eE+]+)\s+\]",
                   r"[\1, \2, \3]", text)

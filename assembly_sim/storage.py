@@ -170,6 +170,7 @@ class Outputs:
     def __init__(self) -> None:
         self._staged: list[tuple[Path, Path, bool]] = []  # (temporary, target, is folder)
         self._made: list[Path] = []  # folders created for the targets, outermost first
+        self._scratch: list[Path] = []
         self.committed: list[Path] = []
 
     def _parent(self, target: Path) -> None:
@@ -215,6 +216,27 @@ class Outputs:
         self._staged.append((Path(tmp), target, True))
         return Path(tmp)
 
+    def scratch(self, near: str | Path) -> Path:
+        """A temporary folder beside the folder ``near`` for files to :meth:`adopt`.
+
+        Removed (with whatever is left in it) when the set is committed or discarded.
+        """
+        near = Path(near)
+        self._parent(near)
+        try:
+            tmp = Path(tempfile.mkdtemp(prefix=f".{near.name}.", suffix=".part",
+                                        dir=near.parent))
+        except OSError as err:
+            raise _cannot_write(near, err) from None
+        self._scratch.append(tmp)
+        return tmp
+
+    def adopt(self, written: str | Path, target: str | Path) -> None:
+        """Stage the finished file ``written`` (in a :meth:`scratch` folder) for ``target``."""
+        target = Path(target)
+        self._parent(target)
+        self._staged.append((Path(written), target, False))
+
     def write_text(self, target: str | Path, text: str) -> Path:
         """Stage ``text`` (UTF-8) for ``target``."""
         tmp = self.file(target)
@@ -259,6 +281,9 @@ class Outputs:
                 except OSError:
                     pass
         self._staged = []
+        for folder in self._scratch:
+            shutil.rmtree(folder, ignore_errors=True)
+        self._scratch = []
         for folder in reversed(self._made):
             try:
                 folder.rmdir()

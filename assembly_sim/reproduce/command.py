@@ -12,7 +12,7 @@ seconds, and its claims are then checked on the small runs.
 
 from __future__ import annotations
 
-import json
+import math
 import os
 import time
 from collections.abc import Callable
@@ -57,41 +57,63 @@ def _markdown(rows: list[dict[str, Any]], meta: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def _nulls_for_non_finite(value: Any) -> Any:
+    """``value`` with infinite / NaN numbers as ``None`` (JSON null).
+
+    A claim's numbers use infinity for "never reached" (the error never fell that far);
+    strict JSON has no infinity, so the report says null: not reached, or not measured.
+    """
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _nulls_for_non_finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_nulls_for_non_finite(v) for v in value]
+    return value
+
+
 def reproduce(
     out: str | Path, *, quick: bool = False, jobs: int | None = None,
     figures: bool = True, progress: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
-    """Run everything, write ``out``/report.md, report.json and fig*.png; return the report."""
-    out = Path(out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except (FileExistsError, NotADirectoryError):
-        raise ScenarioError(f"--out {out}: exists and is not a directory") from None
+    """Run everything, write ``out``/report.md, report.json and fig*.png; return the report.
+
+    ``out`` is checked before any run and created only at the end; the figures and both
+    reports appear together or (after an error or an interrupt) not at all.
+    """
+    from ..storage import Outputs, check_out_dir, dumps_strict
+
+    out = check_out_dir(out)
     began = time.perf_counter()
     jobs = jobs if jobs is not None else min(4, os.cpu_count() or 1)
     sizes = Sizes.pick(quick)
     exps = experiments(sizes)
     results, failed = run_experiments(exps, jobs, progress)
     rows = claims(results, sizes, failed)
-    drawn: list[str] = []
-    if figures:
-        from .plots import draw_all
+    with Outputs() as outputs:
+        drawn: list[str] = []
+        if figures:
+            from .plots import draw_all
 
-        drawn = draw_all(results, sizes, out)
-    meta = {"quick": quick, "jobs": jobs, "runs": len(exps), "figures": drawn,
-            "failed_runs": failed, "wall_seconds": round(time.perf_counter() - began, 1)}
-    report = {
-        **meta,
-        "sizes": asdict(sizes),
-        "claims": rows,
-        "runs_detail": {
-            e.key: {"scenario": e.name, "overrides": dict(e.overrides),
-                    "wall_seconds": results[e.key].summary["wall_seconds"]}
-            for e in exps if e.key in results
-        },
-    }
-    (out / "report.json").write_text(json.dumps(report, indent=1) + "\n", encoding="utf-8")
-    (out / "report.md").write_text(_markdown(rows, meta), encoding="utf-8")
+            scratch = outputs.scratch(out)
+            drawn = draw_all(results, sizes, scratch)
+            for name in drawn:
+                outputs.adopt(scratch / name, out / name)
+        meta = {"quick": quick, "jobs": jobs, "runs": len(exps), "figures": drawn,
+                "failed_runs": failed, "wall_seconds": round(time.perf_counter() - began, 1)}
+        report = {
+            **meta,
+            "sizes": asdict(sizes),
+            "claims": _nulls_for_non_finite(rows),
+            "runs_detail": {
+                e.key: {"scenario": e.name, "overrides": dict(e.overrides),
+                        "wall_seconds": results[e.key].summary["wall_seconds"]}
+                for e in exps if e.key in results
+            },
+        }
+        outputs.write_text(out / "report.json", dumps_strict(report, "report.json", indent=1)
+                           + "\n")
+        outputs.write_text(out / "report.md", _markdown(rows, meta))
     return report
 
 

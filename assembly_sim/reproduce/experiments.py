@@ -112,6 +112,23 @@ def _run_one(exp: Experiment) -> Result | str:
         return f"{type(err).__name__}: {err}".splitlines()[0]
 
 
+def _worker_init() -> None:
+    """Workers leave SIGINT to the parent, which stops them (no traceback per worker)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Cancel what has not started and terminate the running workers."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in processes:
+        proc.terminate()
+    for proc in processes:
+        proc.join(5)
+
+
 def run_experiments(
     exps: list[Experiment], jobs: int = 1, progress: Callable[[str], None] | None = None
 ) -> tuple[dict[str, Result], dict[str, str]]:
@@ -133,12 +150,17 @@ def run_experiments(
         # The long continuous runs first, so they do not end up last in the queue.
         order = sorted(exps, key=lambda e: not e.key.startswith(("fig3_1", "fig3_2", "fig3_4")))
         ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(jobs, mp_context=ctx) as pool:
+        pool = ProcessPoolExecutor(jobs, mp_context=ctx, initializer=_worker_init)
+        try:
             futures = {exp.key: pool.submit(_run_one, exp) for exp in order}
             for key, future in futures.items():
                 outcomes[key] = future.result()
                 if progress:
                     progress(key)
+        except BaseException:  # Ctrl-C, SIGTERM: stop the workers now, not after the queue
+            _stop(pool)
+            raise
+        pool.shutdown()
     results: dict[str, Result] = {}
     failed: dict[str, str] = {}
     for e in exps:  # in the order of exps, not of completion

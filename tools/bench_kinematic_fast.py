@@ -15,9 +15,11 @@ as the runner would. Printed, each baseline and fast time taken in this run:
 * the JIT: cold (compiling, empty on-disk cache) and warm (loading the cache) first calls,
   each in a fresh process, and the peak RSS of a process running 10^6 robots x 10 steps.
 
-Usage (until the fast path is integrated, put the prototype's folder on PYTHONPATH)::
+With ``--scaling``, also the time per control step against n (10^2 .. 10^6) for the
+baseline, the fast path and its floor. Usage (until the fast path is integrated, put the
+prototype's folder on PYTHONPATH)::
 
-    python tools/bench_kinematic_fast.py [--batch-steps 10000] [--skip-jit]
+    python tools/bench_kinematic_fast.py [--batch-steps 10000] [--skip-jit] [--scaling]
 """
 
 from __future__ import annotations
@@ -139,12 +141,13 @@ def case_big(fast, n):
     rng = np.random.default_rng(0)
     base = marginal(lambda s: baseline(*sc, s, [ALPHA] * 4, rng), 1, 4, reps=2) / n
     run_fast(fast, sc, 1, every=1, threads=1)
-    one = marginal(lambda s: run_fast(fast, sc, s, every=1, threads=1), 2, 12) / n
+    one = marginal(lambda s: run_fast(fast, sc, s, every=1, threads=1), 2, 12, reps=5) / n
     row(f"{n:,} robots: per robot-step, 1 thread", base * 1e9, one * 1e9, "ns")
     threads = numba.config.NUMBA_NUM_THREADS
     if threads > 1:
         run_fast(fast, sc, 1, every=1, threads=threads)
-        many = marginal(lambda s: run_fast(fast, sc, s, every=1, threads=threads), 2, 12) / n
+        many = marginal(lambda s: run_fast(fast, sc, s, every=1, threads=threads), 2, 12,
+                        reps=5) / n
         row(f"{n:,} robots: per robot-step, {threads} threads", base * 1e9, many * 1e9, "ns")
     m = min(n, 65_536)
     floor = importlib.import_module(fast.__name__ + ".floor")
@@ -157,6 +160,35 @@ def case_big(fast, n):
     print(f"  floor, 1 thread: fast path's 5 normals {draws * 1e9:.2f} ns + 2 float64 sincos "
           f"{trig * 1e9:.2f} ns = {(draws + trig) * 1e9:.2f} ns per robot-step "
           f"(numpy's: {npf * 1e9:.1f} ns)")
+
+
+def scaling_row(fast, floor, n, threads):
+    """(baseline, fast 1 thread, fast all threads, floor) seconds per control step at n."""
+    sc = scene(n)
+    rng = np.random.default_rng(0)
+    long = max(4, 2_000_000 // n)
+    base = marginal(lambda s: baseline(*sc, s, [ALPHA] * 4, rng), long // 4, long, reps=2)
+    every = max(1, long // 2000)
+    one = marginal(lambda s: run_fast(fast, sc, s, every=every, threads=1), long, 5 * long)
+    many = marginal(lambda s: run_fast(fast, sc, s, every=every, threads=threads, wide_min=1),
+                    long, 5 * long)
+    theta, eps = rng.uniform(0, 1e4, n), np.linspace(0.5, 1.5, n) * 1e-3
+    floor_step = (marginal(lambda s: floor.floor_draws(n, s, np.uint64(1)), long, 5 * long)
+                  + marginal(lambda s: floor.floor_trig(theta, eps, s), long, 5 * long))
+    return base, one, many, floor_step
+
+
+def case_scaling(fast):
+    """Time per control step against n: baseline, fast (1 and all threads), the floor."""
+    import numba
+
+    floor = importlib.import_module(fast.__name__ + ".floor")
+    threads = numba.config.NUMBA_NUM_THREADS
+    print(f"  {'n':>9}{'baseline':>12}{'fast 1 thr':>12}{f'fast {threads} thr':>12}"
+          f"{'floor':>12}   (us per control step; floor: draws + trig, 1 thread)")
+    for n in (100, 1_000, 10_000, 100_000, 1_000_000):
+        times = scaling_row(fast, floor, n, threads)
+        print(f"  {n:>9,}" + "".join(f"{t * 1e6:>12.2f}" for t in times))
 
 
 def case_batch(fast, runs, steps):
@@ -250,6 +282,7 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=50, help="runs in the batch case")
     ap.add_argument("--batch-steps", type=int, default=10_000)
     ap.add_argument("--skip-jit", action="store_true", help="no cold/warm/RSS subprocesses")
+    ap.add_argument("--scaling", action="store_true", help="also time per step vs n (~1 min)")
     args = ap.parse_args()
     import numba
 
@@ -264,6 +297,8 @@ def main() -> None:
         print(f"  (threading layer: {numba.threading_layer()})")
     except ValueError:  # no parallel region ran (one thread)
         pass
+    if args.scaling:
+        case_scaling(fast)
     if not args.skip_jit:
         case_jit()
 

@@ -9,6 +9,7 @@ worker process killed, a lost cluster) stops the sweep, as :class:`SweepAborted`
 
 from __future__ import annotations
 
+import math
 import os
 import signal
 import time
@@ -17,6 +18,7 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 from .. import ScenarioError
+from ..core.errors import RunError
 from .results import scalar_metrics
 
 __all__ = [
@@ -83,6 +85,9 @@ def run_task(task: Task) -> Outcome:
     try:
         result = run(scenario_for(task))
         metrics = scalar_metrics(result.summary)
+        bad = [k for k, v in metrics.items() if isinstance(v, float) and not math.isfinite(v)]
+        if bad:
+            raise RunError(f"{bad[0]} = {metrics[bad[0]]} is not finite; the run diverged")
     except Exception as err:  # one bad row must not sink the sweep
         return Outcome(task.index, "failed", _one_line(err),
                        wall_seconds=round(time.perf_counter() - began, 3))

@@ -69,7 +69,10 @@ class Axis:
 
 
 def _jsonable(value: Any) -> Any:
-    if isinstance(value, tuple):
+    """Tuples as lists and non-finite numbers as their TOML text (``"inf"``): strict JSON."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    if isinstance(value, tuple | list):
         return [_jsonable(v) for v in value]
     if isinstance(value, dict):
         return {k: _jsonable(v) for k, v in value.items()}

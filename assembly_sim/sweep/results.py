@@ -66,6 +66,13 @@ def scalar_metrics(summary: Mapping[str, Any], prefix: str = "") -> dict[str, An
     return out
 
 
+def _strict(data: Any, what: str, **kwargs: Any) -> str:
+    """JSON without NaN / Infinity tokens (a non-finite number is a RunError naming it)."""
+    from ..storage import dumps_strict
+
+    return dumps_strict(data, what, **kwargs)
+
+
 def _atomic_write(target: Path, text: str) -> None:
     from ..storage import atomic_path
 
@@ -81,7 +88,7 @@ def write_row(out: Path, row: Mapping[str, Any]) -> None:
     """Write one finished row; it appears complete under its final name or not at all."""
     path = row_path(out, row["index"])
     path.parent.mkdir(parents=True, exist_ok=True)
-    _atomic_write(path, json.dumps(_jsonable(dict(row))) + "\n")
+    _atomic_write(path, _strict(_jsonable(dict(row)), path.name) + "\n")
 
 
 def read_rows(out: Path) -> dict[int, dict[str, Any]]:
@@ -212,7 +219,7 @@ def write_sweep_json(out: Path, sweep: Sweep, rows: Mapping[int, Mapping[str, An
         "points": aggregate(sweep, rows),
     }
     path = Path(out) / "sweep.json"
-    _atomic_write(path, json.dumps(data, indent=1) + "\n")
+    _atomic_write(path, _strict(data, "sweep.json", indent=1) + "\n")
     return path
 
 

@@ -53,8 +53,8 @@ def _scenario(args: argparse.Namespace) -> Scenario:
 
 
 def _out_dir(out: str | Path) -> Path:
-    from .storage import prepare_out_dir
     from .hardware.runlog import LOG_NAME
+    from .storage import prepare_out_dir
 
     folder = prepare_out_dir(out)
     if (folder / LOG_NAME).exists():
@@ -159,8 +159,8 @@ def calibrate_mode(scenario: Scenario, out: str | Path, *, wait: float | None = 
                    moves: int | None = None, setup: Setup | None = None,
                    quiet: bool = False) -> Path:
     """Calibrate mode: the MATLAB's moves; writes ``calibration.toml`` and ``log.jsonl``."""
-    from .storage import atomic_path
     from .hardware.calibrate import MATLAB_MOVES, MATLAB_WAIT, calibrate
+    from .storage import atomic_path
 
     folder = _out_dir(out)
     setup = setup or _build(scenario)

@@ -18,10 +18,10 @@ import time
 
 import numpy as np
 
+from assembly_sim.control.ensemble import EnsemblePolicy, Observation
 from assembly_sim.core.commands import Translate, Turn
 from assembly_sim.goals.formations import word
 from assembly_sim.kinematic.ensemble import KinematicEnsemble, OdometryNoise
-from assembly_sim.control.ensemble import EnsemblePolicy, Observation
 
 ALPHA = 1e-3
 

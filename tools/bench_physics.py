@@ -28,10 +28,10 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def bench(scenario_path: Path, steps: int | None, repeat: int) -> dict[str, object]:
+    from assembly_sim.config.scenario import load, with_changes
     from assembly_sim.physics import AssemblyLayout, AssemblyWorld
     from assembly_sim.physics.engine import physics_params
     from assembly_sim.runtime.loop import run
-    from assembly_sim.config.scenario import load, with_changes
 
     scenario = load(scenario_path)
     if steps is not None:

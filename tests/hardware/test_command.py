@@ -16,11 +16,11 @@ import pytest
 from assembly_sim import load
 from assembly_sim.cli import main
 from assembly_sim.hardware import EmulatedFleet, HardwareError, ManualClock, MemoryMocap
-from assembly_sim.hw_command import manual_mode
 from assembly_sim.hardware.links import open_link
 from assembly_sim.hardware.plant import SegbotPlant
 from assembly_sim.hardware.pty import PtyRadio
 from assembly_sim.hardware.runlog import read_log
+from assembly_sim.hw_command import manual_mode
 from assembly_sim.runtime.loop import build
 
 EPS = np.array([102.0, 108.0, 127.0, 152.0]) / 101.6

@@ -15,10 +15,10 @@ from assembly_sim.hardware import (
     MemoryMocap,
     SegbotPlant,
 )
-from assembly_sim.hw_command import run_mode
 from assembly_sim.hardware.mocap import Body, MocapFrame, MocapTimeout, encode_frame, parse_frame
 from assembly_sim.hardware.packets import FOOT_M
 from assembly_sim.hardware.runlog import read_log
+from assembly_sim.hw_command import run_mode
 from assembly_sim.runtime.loop import build
 
 

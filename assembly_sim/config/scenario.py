@@ -422,6 +422,8 @@ def _parse_value(key: str, text: str, hint: Any) -> Any:
     """A ``--set`` value, typed by its key: TOML syntax, or a bare word for strings."""
     try:
         return tomllib.loads(f"v = {text}")["v"]
+    except RecursionError:
+        raise ScenarioError(f"--set {key}: the value is nested too deeply") from None
     except tomllib.TOMLDecodeError:
         if _takes_words(hint):
             return text
@@ -452,6 +454,10 @@ def apply_override(table: dict[str, Any], assignment: str) -> None:
     """Apply one ``KEY=VALUE`` string (the CLI's ``--set``) to a raw scenario table."""
     key, sep, text = assignment.partition("=")
     key = key.strip()
+    if any(c != "\t" and unicodedata.category(c) == "Cc" for c in assignment):
+        # TOML would read a line break as the end of the value and drop the rest silently
+        raise ScenarioError(f"--set {assignment!r}: holds a line break or another control "
+                            "character; give the value on one line")
     if not sep or not key:
         raise ScenarioError(f"--set {assignment!r}: expected KEY=VALUE, e.g. robots.count=60")
     hint = _key_hint(key, "--set")
@@ -490,8 +496,14 @@ def loads(text: str, source: str = "<string>", overrides: Overrides = ()) -> Sce
         table = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise ScenarioError(f"{source}: not valid TOML: {err}") from None
+    except RecursionError:  # tomllib recurses once per level of [ and {
+        raise ScenarioError(f"{source}: not valid TOML: arrays or tables nested too deeply")\
+            from None
     apply_overrides(table, overrides)
-    return parse(Scenario, table, source)
+    try:
+        return parse(Scenario, table, source)
+    except RecursionError:
+        raise ScenarioError(f"{source}: values nested too deeply") from None
 
 
 def load(source: str | Path, overrides: Overrides = ()) -> Scenario:

@@ -28,14 +28,28 @@ from .core.errors import RunError, ScenarioError
 
 __all__ = ["main"]
 
+def _engine_options(args: argparse.Namespace) -> list[str]:
+    """The options given on this command line whose meaning depends on the engine."""
+    given = ["--steps"] if getattr(args, "steps", None) is not None else []
+    given += [f"--{name}" for name in ("trails", "glyph") if getattr(args, name, None)]
+    return given
+
+
 def _load(args: argparse.Namespace):
-    """The scenario with ``--set``, ``--seed`` and ``--steps`` applied and validated."""
+    """The scenario with ``--set``, ``--seed`` and ``--steps`` applied and validated.
+
+    An option that does not apply to the scenario's engine (``--steps`` on the
+    continuous engine, ``--trails`` on physics) is a one-line error, not ignored.
+    """
     from .config.scenario import load
+    from .core.registry import check_options
 
     overrides = list(args.set or ())
     overrides += [f"{key}={value}" for key, value in (("seed", args.seed), ("steps", args.steps))
                   if value is not None]
-    return load(args.scenario, tuple(overrides))
+    scenario = load(args.scenario, tuple(overrides))
+    check_options(scenario.engine, _engine_options(args))
+    return scenario
 
 
 def _progress_bar(total: int, quiet: bool, desc: str):
@@ -48,16 +62,20 @@ def _progress_bar(total: int, quiet: bool, desc: str):
 
 
 def cmd_run(args: argparse.Namespace) -> int:
+    from .core.registry import engine
+    from .render.commands import refuse_unused_render_options
     from .runtime.loop import run
     from .storage import prepare_out_dir, write_result
 
     scenario = _load(args)
+    refuse_unused_render_options(args)
     options = None  # what to render, if anything (matplotlib only when asked for)
     if args.video is not None or args.still is not None:
         from .render.commands import RenderOptions, prepare_scenario
 
         scenario, options = prepare_scenario(scenario, RenderOptions.from_args(args))
-    prepare_out_dir(args.out)  # a bad --out fails now, not after the run
+    if args.out is not None:
+        prepare_out_dir(args.out)  # a bad --out fails now, not after the run
     bar = _progress_bar(scenario.steps, args.quiet, scenario.name)
     done = 0
 
@@ -72,13 +90,15 @@ def cmd_run(args: argparse.Namespace) -> int:
     finally:
         if bar is not None:
             bar.close()
-    out = write_result(result, args.out)
+    wrote = ("nothing written (--out DIR keeps the run)" if args.out is None
+             else f"wrote {write_result(result, args.out)}/summary.json")
     if not args.quiet:
         s = result.summary
+        unit = engine(scenario.engine).time_axis  # continuous runs count solver samples
         print(
-            f"{s['scenario']}: {s['robots']} robots, {s['steps']} steps, mean error "
+            f"{s['scenario']}: {s['robots']} robots, {s['steps']} {unit}s, mean error "
             f"{s['initial_error']:.4g} -> {s['final_error']:.4g} in {s['wall_seconds']:.2f} s;"
-            f" wrote {out}/summary.json"
+            f" {wrote}"
         )
         if "assembly" in s:
             a = s["assembly"]
@@ -148,9 +168,11 @@ def build_parser() -> argparse.ArgumentParser:
                         help="show the traceback of a failure (give it before COMMAND)")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    p = sub.add_parser("run", help="run a scenario headless and write its results")
+    p = sub.add_parser("run", help="run a scenario headless (and write its results)")
     _add_scenario_args(p)
-    p.add_argument("--out", required=True, metavar="DIR", help="where summary.json goes")
+    p.add_argument("--out", metavar="DIR",
+                   help="write summary.json and history.npz here (default: write nothing, "
+                        "print the summary line)")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
     add_render_args(p)
     p.set_defaults(func=cmd_run)
@@ -166,6 +188,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("list", help="list the bundled scenarios")
     p.set_defaults(func=cmd_list)
     add_render_commands(sub)
+    from .render.view import add_view_command
+
+    add_view_command(sub)
     from .reproduce.command import add_reproduce_command
     from .sweep.command import add_sweep_command
 

@@ -12,11 +12,12 @@ Adding an engine is one module with a builder plus one entry here.
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-__all__ = ["DEFAULT_ENGINE", "ENGINES", "FEATURES", "EngineSpec", "engine", "resolve"]
+__all__ = ["DEFAULT_ENGINE", "ENGINES", "FEATURES", "EngineSpec", "check_options", "engine",
+           "resolve"]
 
 #: Every scenario feature an engine may or may not support (see ``config.validation``).
 FEATURES = (
@@ -46,6 +47,9 @@ class EngineSpec:
         ``ScenarioError``; it must import no plant package.
     instead : per unsupported feature, what this engine offers instead (error hint).
     time_axis : what one sample of its error curves is, for axis labels.
+    options : command-line options that do not apply to this engine, each with what to
+        do instead; giving one is a one-line error (``assembly-sim run``, ``check``,
+        ``render``, ``view``).
     description : one line for ``assembly-sim list`` and the README.
     """
 
@@ -56,6 +60,7 @@ class EngineSpec:
     check: str | None = None
     instead: Mapping[str, str] = field(default_factory=dict)
     time_axis: str = "control step"
+    options: Mapping[str, str] = field(default_factory=dict)
     description: str = ""
 
     def load(self) -> Callable[..., Any]:
@@ -83,12 +88,19 @@ ENGINES: dict[str, EngineSpec] = {
         EngineSpec(
             "continuous", "assembly_sim.kinematic.continuous:continuous_trace", kind="trace",
             time_axis="solver sample",
+            options={"--steps": "it integrates to continuous.t_end and samples it "
+                                "continuous.samples times; set those with --set",
+                     "view": "it integrates in one solver call, so there is no run to step "
+                             "through; run it and use render or plot"},
             description="continuous-time unicycles, eq. 2.9 / 2.10 (scipy RK45)",
         ),
         EngineSpec(
             "physics", "assembly_sim.physics.engine:build_physics",
             features=_ALL_GOALS, check="assembly_sim.config.checks:check_physics",
             instead={"noise": "; use physics.impulse_noise"},
+            options={"--trails": "its frames draw the discs and the parts; plot --kind "
+                                 "trajectories draws the paths",
+                     "--glyph": "its robots are always drawn as discs"},
             description="pymunk world: disc robots push parts by impulses (Box2D demo)",
         ),
         EngineSpec(
@@ -107,3 +119,21 @@ DEFAULT_ENGINE = "discrete"
 def engine(name: str) -> EngineSpec:
     """The registry entry of engine ``name`` (``KeyError`` if there is none)."""
     return ENGINES[name]
+
+
+def check_options(name: str, given: Iterable[str]) -> None:
+    """Refuse, in one line, a command-line option that does not apply to engine ``name``.
+
+    >>> check_options("continuous", ["--seed"])
+    >>> check_options("continuous", ["--steps"])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    assembly_sim.core.errors.ScenarioError: --steps does not apply to the continuous engine: ...
+    """
+    from .errors import ScenarioError
+
+    spec = ENGINES.get(name)
+    for option in given:
+        if spec is not None and option in spec.options:
+            raise ScenarioError(f"{option} does not apply to the {name} engine: "
+                                f"{spec.options[option]}")

@@ -2,18 +2,28 @@
 
 ``assembly_sim.cli`` stays a thin dispatcher; the options and glue live here. Importing
 this module does not import matplotlib (only rendering does).
+
+``--frame N`` counts control steps (negative from the end: -1 is the last step); before
+0.2 it counted pose samples (CHANGELOG). ``run --still`` records the step it draws, and
+``--trails`` records the path it draws (``record.poses_every``); ``render`` of a saved
+run says when the run did not record what is asked for. Rendering options given without
+``--video`` / ``--still``, or to an engine they do not apply to, are one-line errors.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from ..config.schema import ScenarioError
-from .frames import default_stride
+from ..core.registry import check_options
+from .frames import RunView, default_stride
 from .output import output_kind, parse_size, validate_fps
 
 if TYPE_CHECKING:
@@ -22,7 +32,24 @@ if TYPE_CHECKING:
     from .scene import Glyph
 
 __all__ = ["RenderOptions", "add_render_args", "add_render_commands", "prepare_scenario",
-           "render_outputs", "scenario_extras"]
+           "refuse_unused_render_options", "render_outputs", "sample_of_step",
+           "scenario_extras"]
+
+#: Each rendering option's default, and which output it applies to.
+_DEFAULTS: dict[str, Any] = {"frame": -1, "fps": "30", "stride": None, "size": "640x640",
+                             "trails": "", "glyph": "auto"}
+_APPLIES = {"frame": "--still", "fps": "--video", "stride": "--video", "size": "--video/--still",
+            "trails": "--video/--still", "glyph": "--video/--still"}
+
+
+def refuse_unused_render_options(args: argparse.Namespace) -> None:
+    """A rendering option given without the output it shapes is a one-line error."""
+    wants = {"--video": args.video is not None, "--still": args.still is not None}
+    wants["--video/--still"] = wants["--video"] or wants["--still"]
+    for name, output in _APPLIES.items():
+        if getattr(args, name, None) is not None and not wants[output]:
+            raise ScenarioError(f"--{name} applies to {output}; give {output.split('/')[0]} "
+                                f"FILE, or leave --{name} out")
 
 
 @dataclass(frozen=True)
@@ -45,6 +72,8 @@ class RenderOptions:
     @classmethod
     def from_args(cls, args: argparse.Namespace) -> RenderOptions:
         """Check every render option before any work; bad input is a ScenarioError."""
+        args = argparse.Namespace(**{**vars(args), **{
+            key: value for key, value in _DEFAULTS.items() if getattr(args, key, None) is None}})
         try:
             fps = float(args.fps)
         except ValueError:
@@ -73,33 +102,99 @@ def add_render_args(p: argparse.ArgumentParser) -> None:
     g.add_argument("--video", metavar="FILE",
                    help="write a video: NAME.mp4 (H.264), NAME.gif, or FOLDER/ of PNG frames")
     g.add_argument("--still", metavar="FILE.png", help="write one frame (see --frame) as PNG")
-    g.add_argument("--frame", type=int, default=-1,
-                   help="pose sample drawn by --still; negative counts from the end (-1)")
-    g.add_argument("--fps", default="30", help="frames per second of the video (30)")
+    g.add_argument("--frame", type=int, metavar="STEP",
+                   help="control step drawn by --still; negative counts from the end (-1, "
+                        "the last step)")
+    g.add_argument("--fps", help="frames per second of the video (30)")
     g.add_argument("--stride", type=int, metavar="K",
                    help="control steps per frame (run: about 20 s of video; render: every "
                         "recorded sample)")
-    g.add_argument("--size", default="640x640", metavar="WxH",
+    g.add_argument("--size", metavar="WxH",
                    help="frame size in pixels, even numbers (640x640)")
-    g.add_argument("--trails", default="", metavar="I,J,...",
-                   help="draw the path so far of these robots (kinematic runs)")
-    g.add_argument("--glyph", choices=("auto", "unicycle", "point"), default="auto",
-                   help="robots as unicycle triangles or points (kinematic runs)")
+    g.add_argument("--trails", metavar="I,J,...",
+                   help="draw the path so far of these robots (kinematic runs; run records "
+                        "the poses it needs)")
+    g.add_argument("--glyph", choices=("auto", "unicycle", "point"),
+                   help="robots as unicycle triangles or points (kinematic runs; auto)")
+
+
+#: Pose samples a ``--still --trails`` run records at most (about; prime step counts get more).
+TRAIL_SAMPLES = 2000
+
+
+def still_step(frame: int, steps: int) -> int:
+    """The control step ``--frame`` names (negative counts from the end: -1 is ``steps``).
+
+    >>> still_step(-1, 100), still_step(0, 100), still_step(-101, 100)
+    (100, 0, 0)
+    """
+    step = frame if frame >= 0 else steps + 1 + frame
+    if not 0 <= step <= steps:
+        raise ScenarioError(f"--frame {frame}: the run has control steps 0..{steps} "
+                            f"(or -1..-{steps + 1} from the end)")
+    return step
+
+
+def _largest_divisor(n: int, limit: int) -> int:
+    """The largest divisor of ``n`` (> 0) that is at most ``limit`` (>= 1)."""
+    best = 1
+    for d in range(1, math.isqrt(n) + 1):
+        if n % d == 0:
+            for c in (d, n // d):
+                if c <= limit:
+                    best = max(best, c)
+    return best
 
 
 def prepare_scenario(scenario: Any, options: RenderOptions) -> tuple[Any, RenderOptions]:
-    """Make the run record the poses a video needs (``record.poses_every``).
+    """Make the run record the poses its outputs need (``record.poses_every``).
 
-    The stride defaults to about 20 s of video at ``fps``; a ``poses_every`` already set
-    is kept when the stride is a multiple of it.
+    A video needs a sample every ``stride`` control steps (default: about 20 s of video
+    at ``fps``). A still needs the step it draws (``--frame``) and, with ``--trails``, the
+    path up to it: about :data:`TRAIL_SAMPLES` samples. One spacing serves all of them
+    (a common divisor); a ``poses_every`` already set is kept when it serves them.
     """
-    if options.video is None:
+    steps = scenario.steps
+    needs: list[int] = []  # every spacing the outputs need (each must divide poses_every')
+    if options.video is not None:
+        stride = options.stride or default_stride(steps, options.fps)
+        options = replace(options, stride=stride)
+        needs.append(stride)
+    if options.still is not None:
+        step = still_step(options.frame, steps)
+        if options.trails:
+            limit = max(1, math.ceil(steps / TRAIL_SAMPLES))
+            needs.append(_largest_divisor(step, limit) if step else limit)
+        elif step not in (0, steps):
+            needs.append(step)
+    if not needs:
         return scenario, options
-    stride = options.stride or default_stride(scenario.steps, options.fps)
     every = scenario.record.poses_every
-    if not every or stride % every:
-        scenario = replace(scenario, record=replace(scenario.record, poses_every=stride))
-    return scenario, replace(options, stride=stride)
+    if every and all(n % every == 0 for n in needs):
+        return scenario, options
+    spacing = math.gcd(*needs)
+    return replace(scenario, record=replace(scenario.record, poses_every=spacing)), options
+
+
+def sample_of_step(view: RunView, step: int) -> int:
+    """The index of the pose sample of control ``step`` in ``view``, or a one-line error."""
+    hits = np.flatnonzero(view.pose_step == step)
+    if not len(hits):
+        every = view.recorded_every()
+        raise ScenarioError(
+            f"--frame: step {step} was not recorded (this run has poses every {every} "
+            f"control steps and at its last step {int(view.pose_step[-1])}); pick a recorded "
+            "step, or re-run with run --still FILE --frame STEP, which records it")
+    return int(hits[0])
+
+
+def refuse_straight_trails(view: RunView, trails: tuple[int, ...]) -> None:
+    """Trails need the path: two samples steps apart would draw invented straight lines."""
+    if trails and view.samples <= 2 and int(view.pose_step[-1] - view.pose_step[0]) > 1:
+        raise ScenarioError(
+            "--trails: this run recorded its poses only at the start and the end, so it has "
+            "no paths to draw; re-run it with run --still FILE --trails ... (that records "
+            "them) or --set record.poses_every=K")
 
 
 def scenario_extras(summary: dict[str, Any], scenario: Any) -> dict[str, Any]:
@@ -153,7 +248,10 @@ def render_outputs(summary: dict[str, Any], history: dict[str, Any], options: Re
         finally:
             bar.close()
     if options.still is not None:
-        written.append(render_still(summary, history, options.still, frame=options.frame,
+        view = RunView.from_run(summary, history)
+        refuse_straight_trails(view, options.trails)
+        index = sample_of_step(view, still_step(options.frame, view.steps))
+        written.append(render_still(summary, history, options.still, frame=index,
                                     size=options.size, trails=options.trails,
                                     glyph=options.glyph))
     if not quiet:
@@ -165,27 +263,71 @@ def render_outputs(summary: dict[str, Any], history: dict[str, Any], options: Re
 def cmd_render(args: argparse.Namespace) -> int:
     from ..storage import read_history, read_summary
 
+    refuse_unused_render_options(args)
     options = RenderOptions.from_args(args)
     if not options.wanted:
         raise ScenarioError("render: nothing to do; give --video FILE and/or --still FILE.png")
     if not Path(args.run_dir).is_dir():
         raise ScenarioError(f"{args.run_dir}: no such run directory")
-    render_outputs(read_summary(args.run_dir), read_history(args.run_dir), options,
-                   quiet=args.quiet)
+    summary = read_summary(args.run_dir)
+    check_options(str(summary.get("engine", "")),
+                  [f"--{name}" for name in ("trails", "glyph") if getattr(args, name)])
+    history = read_history(args.run_dir)
+    if options.video is not None:
+        refuse_straight_trails(RunView.from_run(summary, history), options.trails)
+    render_outputs(summary, history, options, quiet=args.quiet)
     return 0
+
+
+#: The file each kind of plot goes to by default (in the first run directory).
+PLOT_NAMES = {"error": "errors.png", "trajectories": "trajectories.png", "final": "final.png"}
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
     from ..storage import read_history, read_summary
-    from . import plot_errors
+    from .plot import plot_run, plot_runs, save_figure
 
-    if not Path(args.run_dir).is_dir():
-        raise ScenarioError(f"{args.run_dir}: no such run directory")
-    out = Path(args.out) if args.out else Path(args.run_dir) / "errors.png"
-    path = plot_errors(read_summary(args.run_dir), read_history(args.run_dir), out)
+    for run_dir in args.run_dirs:
+        if not Path(run_dir).is_dir():
+            raise ScenarioError(f"{run_dir}: no such run directory")
+    out = Path(args.out) if args.out else Path(args.run_dirs[0]) / PLOT_NAMES[args.kind]
+    if out.suffix.lower() != ".png":
+        raise ScenarioError(f"--out {out}: plots are PNG; use a name ending in .png")
+    robots = _robot_list(args.robots) if args.robots else None
+    if robots is not None and args.kind != "trajectories":
+        raise ScenarioError("--robots applies to --kind trajectories")
+    runs = [(read_summary(d), read_history(d)) for d in args.run_dirs]
+    labels = [_label(d, len(runs)) for d in args.run_dirs]
+    if args.kind == "error":
+        fig = plot_runs(runs, labels=labels)
+    elif len(runs) == 1:
+        fig = plot_run(*runs[0], kind=args.kind, robots=robots)
+    else:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(5.0 * len(runs), 5.0), dpi=110, layout="constrained")
+        FigureCanvasAgg(fig)
+        for ax, (summary, history), label in zip(fig.subplots(1, len(runs), squeeze=False)[0],
+                                                 runs, labels, strict=True):
+            plot_run(summary, history, kind=args.kind, ax=ax, robots=robots)
+            ax.set_title(f"{label}\n{ax.get_title()}", fontsize=9)
+    path = save_figure(fig, out)
     if not args.quiet:
         print(f"wrote {path}")
     return 0
+
+
+def _label(run_dir: str, count: int) -> str:
+    """A run's legend label: its folder name (the path when names repeat)."""
+    return Path(run_dir).name or str(run_dir)
+
+
+def _robot_list(text: str) -> list[int]:
+    try:
+        return [int(t) for t in text.split(",") if t.strip()]
+    except ValueError:
+        raise ScenarioError(f"--robots {text}: expected robot indices, e.g. 0,7,42") from None
 
 
 def add_render_commands(sub: Any) -> None:
@@ -196,8 +338,16 @@ def add_render_commands(sub: Any) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar, no 'wrote' line")
     p.set_defaults(func=cmd_render)
 
-    p = sub.add_parser("plot", help="plot a saved run's error curves (semilogy) to PNG")
-    p.add_argument("run_dir", metavar="DIR", help="a run directory (summary.json, history.npz)")
-    p.add_argument("--out", metavar="FILE.png", help="where the plot goes (DIR/errors.png)")
+    p = sub.add_parser("plot", help="plot saved runs to PNG: error curves overlaid, "
+                                    "trajectories, final frame")
+    p.add_argument("run_dirs", nargs="+", metavar="DIR",
+                   help="run directories (summary.json, history.npz); several overlay")
+    p.add_argument("--kind", choices=tuple(PLOT_NAMES), default="error",
+                   help="error: error curves (semilogy, one line per run when several); "
+                        "trajectories: paths, start '+', end 'o'; final: the last frame")
+    p.add_argument("--robots", metavar="I,J,...", help="robots drawn by --kind trajectories")
+    p.add_argument("--out", metavar="FILE.png",
+                   help="where the plot goes (default: errors.png, trajectories.png or "
+                        "final.png in the first DIR)")
     p.add_argument("--quiet", action="store_true", help="no 'wrote' line")
     p.set_defaults(func=cmd_plot)

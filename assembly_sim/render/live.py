@@ -141,7 +141,13 @@ class LiveScene:
         self._error_range = (e0 * 1e-4, e0 * 2.0)
         # Bounds are chosen once (moving artists are not re-laid out): the first state and
         # the goal plan, handed to the scene as extra goal rows of the view it is built on.
-        extent = _goal_extent(run) if world is None else np.zeros((0, 2))
+        extent = np.zeros((0, 2))
+        if world is None:
+            # Room for the ensemble to wander: the box of start and goals, 10 % larger.
+            pts = np.concatenate([_goal_extent(run), np.column_stack([first.x, first.y])])
+            lo, hi = pts.min(axis=0), pts.max(axis=0)
+            margin = 0.1 * max(float(np.max(hi - lo)), 1e-9)
+            extent = np.concatenate([pts, [lo - margin, hi + margin]])
         rows = -(-len(extent) // n) if len(extent) else 0
         pad = np.concatenate([extent, np.repeat(extent[:1], rows * n - len(extent), axis=0)]) \
             if rows else np.zeros((0, 2))
@@ -254,7 +260,7 @@ class LiveScene:
                     or state.y.max() > y1):
                 xs = np.r_[x0, x1, state.x.min(), state.x.max()]
                 ys = np.r_[y0, y1, state.y.min(), state.y.max()]
-                pad = 0.1 * max(np.ptp(xs), np.ptp(ys))
+                pad = 0.05 * max(np.ptp(xs), np.ptp(ys))
                 scene.ax.set_xlim(xs.min() - pad, xs.max() + pad)
                 scene.ax.set_ylim(ys.min() - pad, ys.max() + pad)
                 changed = True

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Iterator
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -310,13 +310,23 @@ def run_commands(setup: Setup, steps: int, *, error_samples: int = 2000, poses_e
 
 
 def run(scenario: Scenario, *, policy: Policy | None = None,
-        progress: Progress | None = None) -> Result:
+        progress: Progress | Literal["auto"] | None = None) -> Result:
     """Run ``scenario`` to the end; deterministic for a given scenario and seed.
 
     ``policy`` replaces the engine's own (see :class:`Run`); engines that integrate in
-    their own loop (continuous time) take none.
+    their own loop (continuous time) take none. ``progress`` is called with the control
+    step after each step; ``"auto"`` shows a tqdm bar (a widget in a notebook).
     """
     spec = registry.engine(scenario.engine)
+    if progress == "auto":
+        if spec.kind == "trace":  # one solver call: no steps to count
+            return run(scenario, policy=policy)
+        from .progress import step_bar
+
+        with step_bar(scenario.steps, scenario.name) as bar:
+            return run(scenario, policy=policy, progress=bar)
+    if isinstance(progress, str):
+        raise ValueError(f"progress={progress!r}: expected a callable, 'auto' or None")
     if spec.kind == "trace":
         if policy is not None:
             raise ValueError(f"engine {spec.name!r} integrates its own control law; it takes "

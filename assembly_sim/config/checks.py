@@ -6,15 +6,32 @@ loads pymunk or pyserial.
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
+from functools import partial
 from typing import TYPE_CHECKING
 
 from ..core.errors import ScenarioError
-from ..core.wire import MAX_MAGNITUDE, SCALE, max_distance
+from ..core.wire import FOOT_M, MAX_MAGNITUDE, SCALE, max_distance
+from .budget import EngineLoad
+from .geometry import WALL_RADIUS, check_parts, check_robot_starts
+from .limits import (
+    MAX_BODY_STEPS,
+    MAX_PHYSICS_STEPS_PER_COMMAND,
+    MAX_PHYSICS_STEPS_PER_RUN,
+)
 
 if TYPE_CHECKING:
     from .scenario import Scenario
 
-__all__ = ["check_hardware", "check_physics"]
+__all__ = ["PhysicsTiming", "check_continuous", "check_hardware", "check_physics",
+           "physics_timing"]
+
+#: bytes per pymunk body: the body, its shape, two friction joints and their wrappers
+PER_BODY = 4096
+#: bytes per robot and continuous solver sample: the solution (3 n floats) and the error
+#: arrays made from it (measured ~62)
+PER_SOLVER_SAMPLE = 80
 
 
 def check_hardware(s: Scenario) -> None:
@@ -43,6 +60,13 @@ def check_hardware(s: Scenario) -> None:
             f"packet carries, {MAX_MAGNITUDE / SCALE:g} ft = {largest:.4g} units at hardware."
             f"unit_m = {hw.unit_m:g}"
         )
+    # An absurd unit_m: the largest translation would round to 0 in every packet.
+    largest_ft = s.control.saturation * hw.unit_m / FOOT_M
+    if largest_ft * SCALE < 0.5:
+        raise ScenarioError(
+            f"hardware.unit_m = {hw.unit_m:g}: control.saturation = {s.control.saturation:g} "
+            f"units is {largest_ft:.3g} ft, below half the packet's 1/{SCALE} ft resolution; "
+            "every translation would round to 0 and no robot would move")
     if s.control.turn > MAX_MAGNITUDE / SCALE:
         raise ScenarioError(f"control.turn = {s.control.turn:g} rad exceeds the largest turn a "
                             f"packet carries, {MAX_MAGNITUDE / SCALE:g} rad")
@@ -53,13 +77,111 @@ def check_hardware(s: Scenario) -> None:
                                     "hardware.emulate = true")
 
 
-def check_physics(s: Scenario) -> None:
-    """The box must be a box, and every part must start inside it."""
+@dataclass(frozen=True)
+class PhysicsTiming:
+    """How long a physics scenario's commands wait, from its numbers alone (no pymunk).
+
+    A command gives each robot an impulse and waits ``wait_factor |J| / friction`` seconds
+    (``physics.plant``): ``J = sqrt(2 |d| c friction m)`` for a translation by d,
+    ``L = sqrt(2 |phi| friction I)`` for a turn by phi, with a robot's mass
+    ``m = density pi r^2`` and moment ``I = m r^2 / 2``. The translation is the largest a
+    policy can command that matters: ``min(control.saturation, the box's diagonal)``.
+
+    Attributes
+    ----------
+    distance : that translation [length].
+    turn_steps, translate_steps : physics steps a turn by ``control.turn`` / that
+        translation waits (floats: they may be astronomically large).
+    run_steps : at most ``steps x (turn_steps + translate_steps)`` physics steps.
+    travel : the fastest robot's first step after that translation's impulse [length]:
+        ``eps_max (1 + 3 impulse_noise) J / m dt``.
+    """
+
+    distance: float
+    turn_steps: float
+    translate_steps: float
+    run_steps: float
+    travel: float
+
+
+def physics_timing(s: Scenario) -> PhysicsTiming:
+    """The :class:`PhysicsTiming` of physics scenario ``s``."""
+    p, r = s.physics, s.physics.robot_radius
+    x_min, y_min, x_max, y_max = p.box
+    distance = min(s.control.saturation, math.hypot(x_max - x_min, y_max - y_min))
+    mass = p.robot_density * math.pi * r * r
+    moment = mass * r * r / 2
+    wait = p.wait_factor_for(s.robots.delta)
+    turn = math.sqrt(2 * s.control.turn * p.friction * moment)
+    push = math.sqrt(2 * distance * p.translate_gain * p.friction * mass)
+    turn_steps = wait * turn / p.friction / p.dt
+    translate_steps = wait * push / p.friction / p.dt
+    eps = s.robots
+    eps_max = max(eps.epsilon) if eps.epsilon is not None else (
+        1.0 + eps.delta if eps.count > 1 else 1.0)
+    travel = eps_max * (1 + 3 * p.impulse_noise) * push / mass * p.dt
+    return PhysicsTiming(distance, turn_steps, translate_steps,
+                         s.steps * (turn_steps + translate_steps), travel)
+
+
+def _physics_keys() -> str:
+    return "physics.dt, physics.friction, physics.robot_density, physics.robot_radius"
+
+
+def check_physics(s: Scenario) -> EngineLoad:
+    """Box, parts and timing of a physics scenario; the robots' start check to apply later.
+
+    Raises a one-line :class:`ScenarioError` if the box is not a box, a part is outside
+    it, straddles a wall or overlaps another part, a command would wait absurdly long
+    (more than ``MAX_PHYSICS_STEPS_PER_COMMAND`` steps, or a run more than
+    ``MAX_PHYSICS_STEPS_PER_RUN``), or a robot could cross a wall in one step (tunnelling).
+    """
     p = s.physics
     x_min, y_min, x_max, y_max = p.box
     if not (x_min < x_max and y_min < y_max):
         raise ScenarioError(f"physics.box = {list(p.box)}: expected [x_min, y_min, x_max, y_max]"
                             " with x_min < x_max and y_min < y_max")
-    for i, (x, y, _) in enumerate(p.parts):
-        if not (x_min < x < x_max and y_min < y < y_max):
-            raise ScenarioError(f"physics.parts[{i}] = [{x:g}, {y:g}, ...] is outside physics.box")
+    check_parts(p.box, p.parts)
+    t = physics_timing(s)
+    kind, longest = max((("a turn", t.turn_steps), ("a translation", t.translate_steps)),
+                        key=lambda kv: kv[1])
+    if longest > MAX_PHYSICS_STEPS_PER_COMMAND:
+        raise ScenarioError(
+            f"{kind} would wait ~{longest:.3g} physics steps (wait_factor |J| / friction / dt), "
+            f"more than the limit of {MAX_PHYSICS_STEPS_PER_COMMAND:.0e}; change "
+            f"{_physics_keys()} (dt = {p.dt:g}, friction = {p.friction:g}, density = "
+            f"{p.robot_density:g})")
+    if t.run_steps > MAX_PHYSICS_STEPS_PER_RUN:
+        raise ScenarioError(
+            f"the run could take ~{t.run_steps:.3g} physics steps (steps = {s.steps} x up to "
+            f"{t.turn_steps + t.translate_steps:.0f} per control step), more than the limit of "
+            f"{MAX_PHYSICS_STEPS_PER_RUN:.0e}; lower steps or change {_physics_keys()}")
+    reach = p.robot_radius + WALL_RADIUS
+    if t.travel > reach:
+        raise ScenarioError(
+            f"the fastest robot could move {t.travel:.3g} in one physics step (physics.dt = "
+            f"{p.dt:g}, physics.friction = {p.friction:g}, physics.robot_density = "
+            f"{p.robot_density:g}), more than physics.robot_radius + the wall's half thickness"
+            f" = {reach:g}: it could pass through a wall (tunnelling); lower physics.dt")
+    bodies = s.robots.count + len(p.parts)
+    if t.run_steps * bodies > MAX_BODY_STEPS:
+        raise ScenarioError(
+            f"the run could take ~{t.run_steps:.3g} physics steps x {bodies} bodies "
+            f"(robots.count + physics.parts), more than the limit of {MAX_BODY_STEPS:.0e}")
+    return EngineLoad(
+        memory={"pymunk bodies (robots.count + physics.parts)": PER_BODY * bodies},
+        work={"physics steps per command (at most)": math.ceil(longest),
+              "physics steps (at most)": math.ceil(t.run_steps)},
+        goal_steps_per_control_step=p.goal_steps_per_control_step,
+        robot_starts=partial(check_robot_starts, radius=p.robot_radius, box=p.box,
+                             parts=p.parts),
+    )
+
+
+def check_continuous(s: Scenario) -> EngineLoad:
+    """The continuous engine's solver output: 3 n floats per sample, kept whole."""
+    samples = s.continuous.samples + 1
+    return EngineLoad(memory={
+        "solver samples (robots.count x continuous.samples)":
+            PER_SOLVER_SAMPLE * s.robots.count * samples,
+    })

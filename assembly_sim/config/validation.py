@@ -15,11 +15,12 @@ from typing import TYPE_CHECKING
 
 from ..core import registry
 from ..core.errors import ScenarioError
+from .budget import EngineLoad, check_budget
 
 if TYPE_CHECKING:
     from .scenario import Scenario
 
-__all__ = ["check_scenario", "engines_supporting", "features_used"]
+__all__ = ["check_scenario", "engine_load", "engines_supporting", "features_used"]
 
 
 def engines_supporting(feature: str) -> list[str]:
@@ -115,11 +116,17 @@ def _check_calibration(s: Scenario) -> None:
         )
 
 
+def engine_load(s: Scenario) -> EngineLoad:
+    """Run the engine's own check (the registry's ``check``) and return what it adds."""
+    check = registry.engine(s.engine).check
+    load = registry.resolve(check)(s) if check is not None else None
+    return load if isinstance(load, EngineLoad) else EngineLoad()
+
+
 def check_scenario(s: Scenario) -> None:
-    """Raise a one-line :class:`ScenarioError` if the keys of ``s`` do not work together."""
+    """Raise a one-line :class:`ScenarioError` if the keys of ``s`` do not work together,
+    or if the run would exceed the fixed memory and work limits (``config.budget``)."""
     _check_goals(s)
     _check_engine(s)
     _check_calibration(s)
-    check = registry.engine(s.engine).check
-    if check is not None:
-        registry.resolve(check)(s)
+    check_budget(s, engine_load(s))

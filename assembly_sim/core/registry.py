@@ -87,7 +87,7 @@ ENGINES: dict[str, EngineSpec] = {
         ),
         EngineSpec(
             "continuous", "assembly_sim.kinematic.continuous:continuous_trace", kind="trace",
-            time_axis="solver sample",
+            time_axis="solver sample", check="assembly_sim.config.checks:check_continuous",
             options={"--steps": "it integrates to continuous.t_end and samples it "
                                 "continuous.samples times; set those with --set",
                      "view": "it integrates in one solver call, so there is no run to step "

@@ -164,8 +164,8 @@ class Formation:
         # Spaces, controls and format characters (a zero-width space) draw no outline.
         if self.shape == "word" and not any(
                 unicodedata.category(c)[0] not in "ZC" for c in self.text):
-            raise ScenarioError(f'text = {self.text!r} has no visible letter; shape = "word" '
-                                'needs letters')
+            raise ScenarioError(f'text is empty: {self.text!r} has no visible letter; shape = '
+                                '"word" needs letters')
 
 
 @dataclass(frozen=True)

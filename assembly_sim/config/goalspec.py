@@ -17,7 +17,8 @@ A goal formation with ``shape = "trajectory"`` starts each robot's goal at its e
 
 A segment is exactly one of ``move_to = [x, y]``, ``move_by = [dx, dy]``, ``hold = true``,
 ``arc = {...}`` or ``polyline = [[x, y], ...]`` (absolute vertices, traced at constant
-speed from where the previous segment ended).
+speed from where the previous segment ended), optionally with ``start = [x, y]``: the
+segment then starts from that absolute point, wherever the goal was before.
 """
 
 from __future__ import annotations
@@ -49,6 +50,8 @@ class GoalSegment:
     arc: ArcSpec | None = None
     hold: bool = False
     polyline: tuple[tuple[float, float], ...] = bound((), items=MAX_POLYLINE)
+    #: start here instead of where the previous phase left the goal (the goal jumps)
+    start: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         given = [self.move_to is not None, self.move_by is not None, self.arc is not None,

@@ -39,16 +39,18 @@ class Goals:
         return self.trajectory[min(step, len(self.trajectory) - 1)]
 
 
-def goals_for(scenario: Scenario, steps_per_control_step: int = 1) -> GoalSource:
+def goals_for(scenario: Scenario, steps_per_control_step: int = 1,
+              phase_start: str = "segment_end") -> GoalSource:
     """The goals of ``scenario.goal``: fixed points, a trajectory, or the ensemble mean.
 
     A trajectory is evaluated at ``steps_per_control_step`` goal steps per control step
-    and sampled once per control step (the physics engine advances its goal per command).
+    and sampled once per control step (the physics engine advances its goal per command);
+    ``phase_start`` is ``trajectory.GoalPlan.phase_start``.
     """
     goal = scenario.goal
     if goal.shape == "mean":
         return EnsembleMean()
     if goal.shape == "trajectory":
         per = steps_per_control_step
-        return Goals(goal_plan(goal, per * scenario.steps).evaluate()[::per])
+        return Goals(goal_plan(goal, per * scenario.steps, phase_start).evaluate()[::per])
     return Goals(formation_points(goal, scenario.robots.count))

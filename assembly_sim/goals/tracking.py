@@ -15,7 +15,7 @@ import numpy as np
 
 from ..config.goalspec import GoalSegment
 from ..config.scenario import Formation
-from .trajectory import Arc, GoalPlan, Hold, MoveBy, MoveTo, Phase, Segment
+from .trajectory import Arc, GoalPlan, Hold, Jump, MoveBy, MoveTo, Phase, Segment
 
 __all__ = ["EnsembleMean", "Polyline", "goal_plan", "segment_of"]
 
@@ -43,6 +43,12 @@ class Polyline:
 
 def segment_of(spec: GoalSegment) -> Segment:
     """The :mod:`trajectory` segment a validated scenario segment describes."""
+    if spec.start is not None:
+        return Jump(spec.start, _path_of(spec))
+    return _path_of(spec)
+
+
+def _path_of(spec: GoalSegment) -> Segment:
     if spec.move_to is not None:
         return MoveTo(spec.move_to)
     if spec.move_by is not None:
@@ -55,7 +61,7 @@ def segment_of(spec: GoalSegment) -> Segment:
     return Hold()
 
 
-def goal_plan(goal: Formation, steps: int) -> GoalPlan:
+def goal_plan(goal: Formation, steps: int, phase_start: str = "segment_end") -> GoalPlan:
     """The plan of a ``trajectory`` goal over control steps 0..max(steps, last until).
 
     Parameters
@@ -63,13 +69,14 @@ def goal_plan(goal: Formation, steps: int) -> GoalPlan:
     goal : a validated formation with ``shape = "trajectory"``.
     steps : the run's control steps; the plan covers at least ``steps + 1`` goal indices
         so that ``--steps`` may shorten or lengthen a run (goals hold after the last phase).
+    phase_start : ``GoalPlan.phase_start`` (the physics engine's ``physics.phase_start``).
     """
     phases = tuple(
         Phase(p.until, tuple(segment_of(s) for s in p.segments))
         for p in goal.phases
     )
     last = phases[-1].until if phases else 0
-    return GoalPlan(goal.points, phases, max(steps, last) + 1)
+    return GoalPlan(goal.points, phases, max(steps, last) + 1, phase_start)
 
 
 class EnsembleMean:

@@ -3,7 +3,9 @@
 A ``GoalPlan`` starts every robot's goal at ``start`` and runs through phases. Phase p
 covers goal steps ``[until_{p-1}, until_p)``; inside it each robot follows one segment,
 parametrised by ``s = (j - j0) / (j1 - j0)`` in ``[0, 1)``, starting from the point where
-its previous segment ended (its value at ``s = 1``). After the last phase goals hold.
+its previous segment ended (its value at ``s = 1``), or, with
+``phase_start = "last_goal"``, from its goal at the previous phase's last step (the
+thesis' C++ loops). After the last phase goals hold.
 
 Segments (lengths in scenario units, angles in degrees):
 
@@ -12,7 +14,8 @@ Segments (lengths in scenario units, angles in degrees):
 - ``Arc(centre, radius, start_deg, sweep_deg)``: the point
   ``start + centre + radius (cos a, sin a)`` with ``a = start_deg + s sweep_deg``; the
   centre is relative to the segment's start point, so an arc need not begin at it;
-- ``Hold()``: stay.
+- ``Hold()``: stay;
+- ``Jump(start, segment)``: ``segment`` from an absolute start point.
 
 Goal index per control step (a documented choice, faithful to ``Assemble::Step``): the
 original advances the goal index once per *command*, before applying it, and evaluates
@@ -32,6 +35,7 @@ __all__ = [
     "Arc",
     "GoalPlan",
     "Hold",
+    "Jump",
     "MoveBy",
     "MoveTo",
     "Phase",
@@ -91,6 +95,21 @@ class Segment(Protocol):
 
 
 @dataclass(frozen=True)
+class Jump:
+    """``segment`` run from the absolute point ``start``, wherever the goal was before.
+
+    The thesis' phase 2 is one: ``x = -35`` outright, whatever x phase 1 reached at its
+    last step (``{move_to = [...], start = [...]}`` in a scenario).
+    """
+
+    start: tuple[float, float]
+    segment: Segment
+
+    def at(self, start: np.ndarray, s: np.ndarray) -> np.ndarray:
+        return self.segment.at(np.asarray(self.start, dtype=float), s)
+
+
+@dataclass(frozen=True)
 class Phase:
     """Goal steps up to (not including) ``until``; ``segments[i]`` drives robot i."""
 
@@ -107,11 +126,17 @@ class GoalPlan:
     start : (n, 2) goals at step 0 [length].
     phases : phases with strictly increasing ``until`` (<= ``steps``).
     steps : total goal steps T.
+    phase_start : where a phase's segments start: ``"segment_end"``, the previous
+        segment's end point (its value at ``s = 1``); ``"last_goal"``, the goal at the
+        previous phase's last step ``until - 1``, as the thesis' C++ loops do
+        (``robGoals[i][.][phase - 1]``; ``s`` never reaches 1 there). After the last phase
+        the goals hold that same point.
     """
 
     start: tuple[tuple[float, float], ...]
     phases: tuple[Phase, ...]
     steps: int
+    phase_start: str = "segment_end"
 
     def __post_init__(self) -> None:
         n = len(self.start)
@@ -124,6 +149,9 @@ class GoalPlan:
             if len(phase.segments) != n:
                 raise ValueError(f"phase {p}: {len(phase.segments)} segments for {n} robots")
             previous = phase.until
+        if self.phase_start not in ("segment_end", "last_goal"):
+            raise ValueError(f"phase_start must be 'segment_end' or 'last_goal', "
+                             f"got {self.phase_start!r}")
 
     @property
     def n_robots(self) -> int:
@@ -135,16 +163,22 @@ class GoalPlan:
         >>> plan = GoalPlan(((0.0, 0.0),), (Phase(4, (MoveBy((4.0, 0.0)),)),), 6)
         >>> plan.evaluate()[:, 0, 0].tolist()
         [0.0, 1.0, 2.0, 3.0, 4.0, 4.0]
+        >>> GoalPlan(plan.start, plan.phases, 6, "last_goal").evaluate()[:, 0, 0].tolist()
+        [0.0, 1.0, 2.0, 3.0, 3.0, 3.0]
         """
         out = np.empty((self.steps, self.n_robots, 2))
         current = np.array(self.start, dtype=float)
+        last_goal = self.phase_start == "last_goal"
         j0 = 0
         for phase in self.phases:
             j1 = phase.until
             s = (np.arange(j0, j1) - j0) / (j1 - j0)
             for i, segment in enumerate(phase.segments):
                 out[j0:j1, i] = segment.at(current[i], s)
-                current[i] = segment.at(current[i], np.ones(1))[0]
+                if not last_goal:
+                    current[i] = segment.at(current[i], np.ones(1))[0]
+            if last_goal:
+                current = out[j1 - 1].copy()
             j0 = j1
         out[j0:] = current
         return out

@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from ..config.geometry import check_robot_starts
 from ..config.scenario import Physics, Scenario
-from ..config.schema import ScenarioError
 from ..control.ensemble import EnsemblePolicy
 from ..core.contracts import Policy, Setup
 from ..features.calibration import initial_belief
@@ -39,19 +39,11 @@ def physics_params(scenario: Scenario) -> Physics:
     return dataclasses.replace(p, wait_factor=p.wait(scenario.robots.delta))
 
 
-def _check_robot_starts(start: np.ndarray, radius: float, box: tuple[float, ...]) -> None:
-    """Robots must start inside the box and apart, or pymunk would fling them out."""
-    x_min, y_min, x_max, y_max = box
-    for i, (x, y) in enumerate(start):
-        if not (x_min + radius <= x <= x_max - radius and y_min + radius <= y <= y_max - radius):
-            raise ScenarioError(f"start: robot {i} at ({x:g}, {y:g}) with physics.robot_radius ="
-                                f" {radius:g} is not inside physics.box = {list(box)}")
-    gaps = np.hypot(*(start[:, None, :] - start[None, :, :]).transpose(2, 0, 1))
-    np.fill_diagonal(gaps, np.inf)
-    a, b = sorted(int(k) for k in np.unravel_index(np.argmin(gaps), gaps.shape))
-    if gaps[a, b] < 2 * radius:
-        raise ScenarioError(f"start: robots {a} and {b} overlap (centres "
-                            f"{gaps[a, b]:g} apart, physics.robot_radius = {radius:g})")
+def _check_robot_starts(start: np.ndarray, radius: float, box: tuple[float, ...],
+                        parts: tuple[tuple[float, float, float], ...] = ()) -> None:
+    """Robots must start inside the box, apart and off the parts, or pymunk would fling
+    them (``config.geometry``; O(n log n), so a large ensemble is checked too)."""
+    check_robot_starts(start, radius, box, parts)
 
 
 def build_physics(scenario: Scenario, rng: np.random.Generator,
@@ -61,7 +53,7 @@ def build_physics(scenario: Scenario, rng: np.random.Generator,
     start = formation_points(scenario.start, n)
     theta = formation_headings(scenario.start, start, rng)
     p = scenario.physics
-    _check_robot_starts(start, p.robot_radius, p.box)
+    _check_robot_starts(start, p.robot_radius, p.box, p.parts)
     layout = AssemblyLayout(
         box=p.box,
         part_starts=p.parts,

@@ -21,7 +21,9 @@ import math
 
 import numpy as np
 
+from ..config.geometry import WALL_RADIUS
 from ..core.commands import Command, Translate, Turn
+from ..core.errors import RunError
 from .world import AssemblyLayout, AssemblyWorld, PhysicsParams
 
 __all__ = ["PhysicsPlant", "translate_impulse", "turn_impulse"]
@@ -116,8 +118,32 @@ class PhysicsPlant:
                 body.apply_impulse_at_local_point((float(J), 0.0), (0.0, 0.0))
         world.step(self.wait_steps(nominal))
         self.commands += 1
+        self._check_inside()
 
     # -- helpers --------------------------------------------------------------------------
+
+    def _check_inside(self) -> None:
+        """Raise ``RunError`` if a body's centre is not finite or beyond a wall's outer face.
+
+        One vectorised test on the state the next ``poses()`` reads anyway (issue 11: a
+        body flung out of the box must fail the run, not yield a result).
+        """
+        world = self.world
+        state = world.state()
+        x_min, y_min, x_max, y_max = world.layout.box
+        margin = 2 * WALL_RADIUS
+        x, y = state[:, 0], state[:, 1]
+        with np.errstate(invalid="ignore"):
+            inside = ((x >= x_min - margin) & (x <= x_max + margin)
+                      & (y >= y_min - margin) & (y <= y_max + margin))
+        if inside.all():
+            return
+        i = int(np.flatnonzero(~inside)[0])
+        k = len(world.parts)
+        body = f"part {i}" if i < k else f"robot {i - k}"
+        raise RunError(f"physics step {world.steps} (command {self.commands}): {body} is at "
+                       f"({x[i]:g}, {y[i]:g}), outside physics.box = {list(world.layout.box)}")
+
 
     def _robot_impulses(self, nominal: float) -> np.ndarray:
         """Each robot's impulse ``eps_i * nominal`` (times the noise factor), shape (n,)."""

@@ -245,18 +245,18 @@ class Physics:
     """The ``physics`` engine: the pymunk assembly world of Appendix A.1.3.
 
     This section is the object the world and the plant take (``physics.PhysicsParams``
-    is this class). The original's FRICTION, robot radius and robot density are not
-    printed in the thesis; the defaults are chosen (and tuned) so that the bundled
-    hexagon scenario assembles.
+    is this class). The thesis does not print the robot radius or density; they are
+    chosen (and tuned) so that the bundled hexagon scenario assembles.
 
     Attributes
     ----------
     friction : FRICTION, the top-down friction force [mass length / s^2] *and* torque
         [mass length^2 / s^2] of every dynamic body (the same number for both, as the
-        original sets ``maxForce = maxTorque = FRICTION``). A free body's motion depends
-        only on ``friction / mass``, so with the densities fixed it sets the time scale:
-        1.5 makes a robot's quarter turn last ``sqrt(pi I / friction)`` = 1.13 s = 68
-        steps at 60 Hz (discretisation error ~1.5 %), and a whole demo run ~530k steps.
+        original sets ``maxForce = maxTorque = FRICTION``). It sets the time scale only:
+        without gravity, scaling friction by s^2 scales every velocity by s and every
+        duration by 1 / s and leaves the paths unchanged (impulses go as sqrt(friction)).
+        50 is the demo's value (issue 10): a quarter turn lasts ``sqrt(pi I / friction)``
+        = 0.196 s = 11.7 steps at 60 Hz, a whole demo run ~96k steps (1.5 took ~534k).
     robot_radius : disc radius [length]. Robots start 2 apart, so it must be < 1. 0.6
         was tuned: 0.4 and 0.5 let the weak robots 0 and 1 slip past the bottom diamond
         in phase 4; 0.8 knocks diamonds over while the robots line up in phase 2.
@@ -270,24 +270,46 @@ class Physics:
         (Box2D's default 0.2). pymunk multiplies the two shapes' coefficients, so each
         shape gets its square root. Walls are frictionless.
     dt : fixed physics time step [s]; the Box2D testbed ran at 60 Hz.
-    iterations : solver iterations per step (pymunk's default 10).
+    iterations : solver iterations per step (pymunk's default 10; 5 closed 19 of 20
+        noisy hexagon seeds).
     translate_gain : c, the fraction of the commanded distance the translation impulse
         aims for: ``J = sign(d) sqrt(2 |d| c friction m)`` travels ``c |d|`` (eps = 1).
     impulse_noise : relative standard deviation of a Gaussian factor ``1 + noise N(0, 1)``
         on every robot's impulse, drawn per robot and command (0 = noise free).
-    wait_factor : a command lasts ``wait_factor J / friction`` seconds, the stopping time
-        of the fastest robot; default ``1 + robots.delta`` (the thesis' ``1 + DELTA`` =
-        1.5; its largest eps is 1.42).
+    impulse_solve : how a robot's continuous-time impulse becomes its start speed under
+        fixed steps (``physics.plant``). ``"box2d"``: the speed whose pymunk slide (or
+        turn) is the one Box2D makes of that impulse at this ``dt`` (Box2D applies
+        friction before it moves a body, pymunk after, so pymunk alone overshoots by
+        ~1/n and Box2D undershoots by ~1/n, n = steps to stop), i.e. free robots move as
+        in the thesis' testbed; ``"continuous"``: the continuous-time turn and slide
+        exactly (``eps^2 phi``, ``eps^2 c d``); ``"none"``: the impulse as it is.
+        ``"continuous"`` fails the noise-free hexagon: robot 5 (eps^2 = 2.007) then turns
+        180.6 degrees per quarter turn and can hardly steer (17 of 20 noisy seeds close).
+    wait : a command lasts ``wait_factor J / friction`` seconds of the nominal impulse J:
+        ``"abs"`` with |J|; ``"signed"`` with the signed J, as ``Assemble::Step``, so
+        after a backward translation (tf < 0) the next command comes one frame later,
+        onto moving robots (24 % fewer steps; 20 of 20 noisy seeds close, but with
+        spreads up to 0.28 of the 0.3 tolerance against 0.07 with ``"abs"``).
+    wait_factor : default ``1 + robots.delta`` (the thesis' ``1 + DELTA`` = 1.5; its
+        largest eps is 1.42).
+    sleep_time : seconds a body must rest before chipmunk puts it to sleep (``inf``:
+        never). Sleeping skips resting bodies (faster with many idle parts) and changes
+        the contact history (0.1 closed 19 of 20 noisy hexagon seeds).
     collision_slop : allowed shape overlap [length]; pymunk's default 0.1 would let the
         diamonds interpenetrate by a third of the assembly tolerance, so it is smaller.
     goal_steps_per_control_step : goal-trajectory steps per control step (2: one per
         command, as the original).
+    phase_start : where a goal phase starts (``goals.trajectory.GoalPlan``):
+        ``"last_goal"``, the goal at the previous phase's last step ``until - 1`` as the
+        C++ loops do; ``"segment_end"``, the previous segment's end point (0.10 off the
+        C++ plan from goal step 800 on).
     box : (x_min, y_min, x_max, y_max) of the closed box [length].
-    parts : one ``[x, y, angle]`` per diamond.
+    parts : one ``[x, y, angle]`` per diamond, any number; the ``assembly`` score is
+        reported for exactly three.
     spread_tol, angle_tol_deg : the hexagon's success thresholds [length], [deg].
     """
 
-    friction: float = bound(1.5, gt=0.0)
+    friction: float = bound(50.0, gt=0.0)
     robot_radius: float = bound(0.6, gt=0.0)
     robot_density: float = bound(3.0, gt=0.0)
     part_density: float = bound(0.2, gt=0.0)
@@ -296,9 +318,13 @@ class Physics:
     iterations: int = bound(10, min=1, max=L.MAX_ITERATIONS)
     translate_gain: float = bound(0.8, gt=0.0, max=10.0)
     impulse_noise: float = bound(0.0, min=0.0)
+    impulse_solve: Literal["box2d", "continuous", "none"] = "box2d"
+    wait: Literal["abs", "signed"] = "abs"
     wait_factor: float | None = bound(None, gt=0.0)
+    sleep_time: float = bound(math.inf, gt=0.0, inf=True)
     collision_slop: float = bound(0.01, min=0.0)
     goal_steps_per_control_step: int = bound(2, min=1, max=L.MAX_GOAL_STEPS_PER_CONTROL_STEP)
+    phase_start: Literal["last_goal", "segment_end"] = "last_goal"
     box: tuple[float, float, float, float] = THESIS_BOX
     parts: tuple[tuple[float, float, float], ...] = bound(THESIS_PARTS, items=L.MAX_PARTS)
     spread_tol: float = bound(SPREAD_TOL, gt=0.0)
@@ -307,7 +333,7 @@ class Physics:
     def __post_init__(self) -> None:
         check_fields(self, "physics")
 
-    def wait(self, delta: float = 0.5) -> float:
+    def wait_factor_for(self, delta: float = 0.5) -> float:
         """The wait factor: ``wait_factor``, else ``1 + delta`` (``robots.delta``)."""
         return self.wait_factor if self.wait_factor is not None else 1.0 + delta
 

@@ -81,13 +81,15 @@ def test_python_api_matches_a_short_cli_run(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-def test_twenty_noisy_seeds_mostly_succeed() -> None:
-    """impulse_noise = 0.05 (5 % relative impulse error per robot and command)."""
-    ok = []
+def test_twenty_noisy_seeds_all_succeed() -> None:
+    """impulse_noise = 0.05 (5 % relative impulse error per robot and command): 20 of 20
+    (issue 10's fidelity rule; corner spreads up to 0.07 of the 0.3 tolerance)."""
+    spreads = []
     for seed in range(20):
         noisy = load(SCENARIO, (f"seed={seed}", "physics.impulse_noise=0.05"))
-        ok.append(run(noisy).summary["assembly"]["success"])
-    assert sum(ok) >= 18, ok
+        assembly = run(noisy).summary["assembly"]
+        spreads.append(assembly["corner_spread"] if assembly["success"] else math.inf)
+    assert max(spreads) <= 0.3, spreads
 
 
 def test_history_records_parts_and_the_goal_phase_for_rendering() -> None:

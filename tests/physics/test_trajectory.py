@@ -8,65 +8,87 @@ import numpy as np
 import pytest
 
 from assembly_sim.config.scenario import load
-from assembly_sim.goals.trajectory import Arc, GoalPlan, Hold, MoveBy, MoveTo, Phase
+from assembly_sim.goals.trajectory import Arc, GoalPlan, Hold, Jump, MoveBy, MoveTo, Phase
 from assembly_sim.physics.engine import build_physics
 
 from ..conftest import SCENARIOS
 
-# -- the thesis demo, from Assemble's constructor: the reference the TOML plan is checked against
+# -- the reference: Assemble's constructor, its C++ goal loops transcribed loop for loop
 
-_OUTER_SWEEP = 180.0 / 2.1  # pi / 2.1 in degrees: outer robots 0 and 5
-_PHASE4_INNER = 180.0 / 2.5  # pi / 2.5: robots 1 and 4
+TIMESTEPS = 5000
+PHASES = (300, 800, 3000, 4500)
 
 
-def thesis_assembly_plan(n: int = 6) -> GoalPlan:
-    """The four phases of ``Assemble``'s constructor over 5000 goal steps.
+def thesis_goals(n: int = 6) -> np.ndarray:
+    """``robGoals`` as the C++ loops fill it, shape (TIMESTEPS, n, 2).
 
-    1. ``[0, 300)``: from ``(0, 3 + 3 i)`` drive left to ``x = -35``;
-    2. ``[300, 800)``: spread beside the parts to ``y = 32 + 6 i + (i // 2) 3``;
-    3. ``[800, 3000)``: push right by 25;
-    4. ``[3000, 4500)``: robots 0 and 5 swing on radius-18 arcs over pi/2.1, robots 1 and
-       4 on radius-12 arcs over pi/2.5 (their centres 18 and 11 above / below the start,
-       so robot 1's and 4's arcs start 1 unit off their previous goal, as in the
-       original), robots 2 and 3 push on by +8; robots 4 and 5 mirror 0 and 1 in y;
-    5. hold until step 5000.
-
-    One deviation: the original starts each phase from the goal at step ``until - 1``
-    (``s`` never reaches 1), here from the segment's end point; the two differ by
-    35/300 = 0.12 in x at step 299 and by 25/2200 = 0.011 at step 2999.
+    Every phase starts from the goal at step ``phase - 1``; phase 2 sets x = -35 outright.
+    The listing's two typos are read as meant: robot 1's ``robGoals[i][0][i]`` is ``[j]``,
+    robot 4's ``ss`` is ``s``. (Also in tools/box2d_hexagon.py, the benchmark's port.)
     """
-    if n != 6:
-        raise ValueError("the thesis plan is written for 6 robots")
-    start = tuple((0.0, 3.0 + 3.0 * i) for i in range(n))
-    phase1 = Phase(300, tuple(MoveTo((-35.0, 3.0 + 3.0 * i)) for i in range(n)))
-    phase2 = Phase(800, tuple(MoveTo((-35.0, 32.0 + 6.0 * i + (i // 2) * 3.0)) for i in range(n)))
-    phase3 = Phase(3000, tuple(MoveBy((25.0, 0.0)) for _ in range(n)))
-    phase4 = Phase(
-        4500,
-        (
-            Arc((0.0, 18.0), 18.0, -90.0, _OUTER_SWEEP),
-            Arc((0.0, 11.0), 12.0, -90.0, _PHASE4_INNER),
-            MoveBy((8.0, 0.0)),
-            MoveBy((8.0, 0.0)),
-            Arc((0.0, -11.0), 12.0, 90.0, -_PHASE4_INNER),
-            Arc((0.0, -18.0), 18.0, 90.0, -_OUTER_SWEEP),
-        ),
-    )
-    return GoalPlan(start, (phase1, phase2, phase3, phase4), 5000)
+    p1, p2, p3, p4 = PHASES
+    g = np.zeros((TIMESTEPS, n, 2))
+    for j in range(TIMESTEPS):
+        for i in range(n):
+            if j < p1:
+                s = j / p1
+                g[j, i] = (s * -35.0, 3.0 + 3.0 * i)
+            elif j < p2:
+                s = (j - p1) / (p2 - p1)
+                g[j, i] = (-35.0, (1 - s) * g[p1 - 1, i, 1] + s * (32 + 6 * i + (i // 2) * 3))
+            elif j < p3:
+                s = (j - p2) / (p3 - p2)
+                g[j, i] = (g[p2 - 1, i, 0] + s * 25.0, g[p2 - 1, i, 1])
+            elif j < p4:
+                s = (j - p3) / (p4 - p3)
+                x0, y0 = g[p3 - 1, i]
+                if i == 0:
+                    g[j, i] = (x0 + 18 * math.cos(-math.pi / 2 + s * math.pi / 2.1),
+                               y0 + 18 * math.sin(-math.pi / 2 + s * math.pi / 2.1) + 18)
+                elif i == 1:
+                    g[j, i] = (x0 + 12 * math.cos(-math.pi / 2 + s * math.pi / 2.5),
+                               y0 + 12 * math.sin(-math.pi / 2 + s * math.pi / 2.5) + 11)
+                elif i in (2, 3):
+                    g[j, i] = (x0 + s * 8, y0)
+                elif i == 4:
+                    g[j, i] = (x0 + 12 * math.cos(-math.pi / 2 + s * math.pi / 2.5),
+                               y0 - 12 * math.sin(-math.pi / 2 + s * math.pi / 2.5) - 11)
+                else:
+                    g[j, i] = (x0 + 18 * math.cos(-math.pi / 2 + s * math.pi / 2.1),
+                               y0 - 18 * math.sin(-math.pi / 2 + s * math.pi / 2.1) - 18)
+            else:
+                g[j, i] = g[j - 1, i]
+    return g
 
 
+GOALS = thesis_goals()
+SCENARIO = SCENARIOS / "assembly_hexagon.toml"
 
-GOALS = thesis_assembly_plan().evaluate()
 
-
-def test_the_bundled_scenario_is_the_thesis_plan() -> None:
-    """The [[goal.phases]] data of assembly_hexagon.toml are Assemble's goal loops."""
-    scenario = load(SCENARIOS / "assembly_hexagon.toml")
+def control_step_goals(scenario) -> np.ndarray:
+    """The goal of every control step 0..steps as the physics engine builds it."""
     goals = build_physics(scenario, np.random.default_rng(0)).goals
-    steps = scenario.steps
-    from_toml = np.array([goals.at(k) for k in range(steps + 1)])
-    reference = GOALS[np.minimum(2 * np.arange(steps + 1), len(GOALS) - 1)]
-    np.testing.assert_allclose(from_toml, reference, atol=1e-9)
+    return np.array([goals.at(k) for k in range(scenario.steps + 1)])
+
+
+def test_the_bundled_plan_is_the_cpp_loops_literally() -> None:
+    """[[goal.phases]] of assembly_hexagon.toml with physics.phase_start = "last_goal"."""
+    scenario = load(SCENARIO)
+    assert scenario.physics.phase_start == "last_goal"
+    reference = GOALS[np.minimum(2 * np.arange(scenario.steps + 1), len(GOALS) - 1)]
+    np.testing.assert_allclose(control_step_goals(scenario), reference, rtol=0, atol=1e-12)
+
+
+def test_segment_end_starts_are_off_by_a_tenth_from_goal_step_800() -> None:
+    """The old rule (each phase from the previous segment's end) leaves the C++ plan where
+    phase 2's s never reaches 1: (68 - 18) / 500 = 0.10 for robot 5; identical before."""
+    scenario = load(SCENARIO, {"physics.phase_start": "segment_end"})
+    goal_step = 2 * np.arange(scenario.steps + 1)
+    reference = GOALS[np.minimum(goal_step, len(GOALS) - 1)]
+    off = np.abs(control_step_goals(scenario) - reference).max(axis=(1, 2))
+    assert off[goal_step < 800].max() < 1e-12
+    np.testing.assert_allclose(off[(goal_step >= 800) & (goal_step < 3000)], 0.10, atol=1e-9)
+    assert off[goal_step >= 800].min() > 0.08
 
 
 def test_shape_and_start() -> None:
@@ -74,41 +96,51 @@ def test_shape_and_start() -> None:
     np.testing.assert_allclose(GOALS[0], [[0.0, 3.0 + 3.0 * i] for i in range(6)])
 
 
-def test_phase_ends_match_the_original_loops() -> None:
+def test_phase_ends_of_the_cpp_loops() -> None:
     i = np.arange(6)
-    # phase 1 drives left to -35 (s = j / 300)
+    # phase 1 drives left towards -35 (s = j / 300 never reaches 1), phase 2 jumps there
     np.testing.assert_allclose(GOALS[150, :, 0], -17.5)
+    np.testing.assert_allclose(GOALS[299, :, 0], -35.0 * 299 / 300)
     np.testing.assert_allclose(GOALS[300], np.stack([np.full(6, -35.0), 3.0 + 3.0 * i], -1))
-    # phase 2 spreads beside the parts: y = 32 + 6 i + (i // 2) 3
+    # phase 2 spreads beside the parts towards y = 32 + 6 i + (i // 2) 3
     y2 = 32.0 + 6.0 * i + (i // 2) * 3.0
     np.testing.assert_allclose(y2, [32, 38, 47, 53, 62, 68])
-    np.testing.assert_allclose(GOALS[800], np.stack([np.full(6, -35.0), y2], -1))
-    # phase 3 pushes right by 25
-    np.testing.assert_allclose(GOALS[3000 - 1, :, 0], -10.0 - 25.0 / 2200, atol=1e-12)
-    np.testing.assert_allclose(GOALS[3000 - 1, :, 1], y2)
+    np.testing.assert_allclose(GOALS[799, :, 1], y2 + (3.0 + 3.0 * i - y2) / 500)
+    np.testing.assert_allclose(GOALS[800], GOALS[799])
+    # phase 3 pushes right by 25 from there
+    np.testing.assert_allclose(GOALS[2999, :, 0], -35.0 + 25.0 * 2199 / 2200)
 
 
 def test_phase_four_arcs_and_pushes() -> None:
-    end = GOALS[4500]
-    sweep_outer, sweep_inner = math.pi / 2.1, math.pi / 2.5
-    a_out, a_in = -math.pi / 2 + sweep_outer, -math.pi / 2 + sweep_inner
-    expected = [
-        (-10.0 + 18 * math.cos(a_out), 32.0 + 18 * math.sin(a_out) + 18),
-        (-10.0 + 12 * math.cos(a_in), 38.0 + 12 * math.sin(a_in) + 11),
-        (-2.0, 47.0),
-        (-2.0, 53.0),
-        (-10.0 + 12 * math.cos(a_in), 62.0 - 12 * math.sin(a_in) - 11),
-        (-10.0 + 18 * math.cos(a_out), 68.0 - 18 * math.sin(a_out) - 18),
+    start, end = GOALS[2999], GOALS[4500]
+    s = 1499 / 1500
+    a_out = -math.pi / 2 + s * math.pi / 2.1
+    a_in = -math.pi / 2 + s * math.pi / 2.5
+    expected = start + [
+        (18 * math.cos(a_out), 18 * math.sin(a_out) + 18),
+        (12 * math.cos(a_in), 12 * math.sin(a_in) + 11),
+        (8 * s, 0.0),
+        (8 * s, 0.0),
+        (12 * math.cos(a_in), -12 * math.sin(a_in) - 11),
+        (18 * math.cos(a_out), -18 * math.sin(a_out) - 18),
     ]
-    np.testing.assert_allclose(end, expected, atol=1e-9)
-    # robots 4 and 5 mirror 1 and 0 about y = 50 all through phase 4
-    np.testing.assert_allclose(GOALS[3000:, 5, 1], 100.0 - GOALS[3000:, 0, 1], atol=1e-9)
-    np.testing.assert_allclose(GOALS[3000:, 4, 1], 100.0 - GOALS[3000:, 1, 1], atol=1e-9)
-    np.testing.assert_allclose(GOALS[3000:, 5, 0], GOALS[3000:, 0, 0])
+    np.testing.assert_allclose(end, expected, atol=1e-12)
     # robot 1's arc starts 1 unit below its previous goal, as in the original (11 vs 12)
-    assert GOALS[3000, 1, 1] == pytest.approx(37.0)
-    # after phase 4 the goals hold
-    np.testing.assert_array_equal(GOALS[4999], GOALS[4500])
+    assert GOALS[3000, 1, 1] == pytest.approx(start[1, 1] - 1.0)
+    # after phase 4 the goals hold the goal of step 4499
+    np.testing.assert_array_equal(GOALS[4999], GOALS[4499])
+
+
+def test_last_goal_starts_and_jumps() -> None:
+    phases = (Phase(4, (MoveBy((4.0, 0.0)),)), Phase(6, (MoveBy((0.0, 2.0)),)))
+    literal = GoalPlan(((0.0, 0.0),), phases, 8, "last_goal").evaluate()[:, 0]
+    # phase 2 starts from (3, 0), the goal at step 3, and the tail holds step 5's goal
+    np.testing.assert_allclose(literal[3:], [[3, 0], [3, 0], [3, 1], [3, 1], [3, 1]])
+    jump = (Phase(4, (MoveBy((4.0, 0.0)),)), Phase(6, (Jump((9.0, 9.0), MoveBy((0.0, 2.0))),)))
+    jumped = GoalPlan(((0.0, 0.0),), jump, 6).evaluate()[:, 0]
+    np.testing.assert_allclose(jumped[4:], [[9, 9], [9, 10]])
+    with pytest.raises(ValueError, match="phase_start"):
+        GoalPlan(((0.0, 0.0),), phases, 8, "first")
 
 
 def test_segments() -> None:

@@ -36,7 +36,7 @@ __all__ = ["build_physics", "physics_params"]
 def physics_params(scenario: Scenario) -> Physics:
     """``scenario.physics`` with the wait factor resolved (default ``1 + robots.delta``)."""
     p = scenario.physics
-    return dataclasses.replace(p, wait_factor=p.wait(scenario.robots.delta))
+    return dataclasses.replace(p, wait_factor=p.wait_factor_for(scenario.robots.delta))
 
 
 def _check_robot_starts(start: np.ndarray, radius: float, box: tuple[float, ...],
@@ -93,7 +93,7 @@ def build_physics(scenario: Scenario, rng: np.random.Generator,
         return {"parts": plant.part_poses(), "time": np.array(plant.time),
                 "phase": np.array(phase)}
 
-    goals = goals_for(scenario, p.goal_steps_per_control_step)
+    goals = goals_for(scenario, p.goal_steps_per_control_step, p.phase_start)
     chosen = policy or EnsemblePolicy.from_control(scenario.control, belief)
     # Calibration and obstacle avoidance work on observed poses, so they apply here too.
     return extend(scenario, Setup(plant=plant, policy=chosen, goals=goals, eps=eps,

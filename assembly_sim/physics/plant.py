@@ -3,16 +3,32 @@
 A command becomes one impulse per robot, then the world is stepped until the fastest
 robot has stopped (``Assemble::Step``):
 
-- ``Turn(phi)``: angular impulse ``L = sign(phi) sqrt(2 |phi| friction I)``, which is the
+- ``Turn(phi)``: nominal angular impulse ``L = sign(phi) sqrt(2 |phi| friction I)``, the
   thesis' ``sqrt(pi friction I)`` for a quarter turn: against the friction torque a body
   spinning at ``L / I`` stops after turning ``L^2 / (2 I friction) = |phi|``.
-- ``Translate(d)``: linear impulse along the heading ``J = sign(d) sqrt(2 |d| c friction m)``
-  with ``c = translate_gain``; it slides ``J^2 / (2 m friction) = c |d|``.
+- ``Translate(d)``: nominal linear impulse along the heading
+  ``J = sign(d) sqrt(2 |d| c friction m)`` with ``c = translate_gain``; it slides
+  ``J^2 / (2 m friction) = c |d|``.
 
 Robot i receives ``eps_i`` times the impulse (times ``1 + impulse_noise N(0, 1)`` if noise is
-on), so it turns ``eps_i^2 phi`` and slides ``eps_i^2 c d``: the physical plant's scale is
-eps squared, not the kinematic model's eps. The wait is ``tf = wait_factor |J| / friction``
-seconds, rounded up to whole steps of ``dt``, as the Box2D testbed's frame counter did.
+on), so in continuous time it turns ``eps_i^2 phi`` and slides ``eps_i^2 c d``: the physical
+plant's scale is eps squared, not the kinematic model's eps.
+
+Fixed steps (``physics.impulse_solve``): chipmunk moves a body by its velocity first and
+then lets friction take ``loss = friction / mass * dt`` off its speed, so a body started
+at ``v0 = n loss`` slides ``dt loss (n^2 + n) / 2`` (integer n) instead of the continuous
+``dt loss n^2 / 2``: about ``1 / n`` too far, 8.6 % for a quarter turn at friction 50
+(12 steps). Box2D lowers the speed first and then moves the body, ``dt loss (n^2 - n) / 2``:
+about ``1 / n`` too short. Each robot therefore gets the start speed whose *pymunk* slide
+(:func:`fixed_step_slide`) is the one wanted (:func:`solved_speed`): ``"box2d"`` (the
+default) Box2D's slide of its impulse, so a free robot moves exactly as in the thesis'
+testbed at the same dt; ``"continuous"`` the continuous-time ``eps_i^2 phi`` and
+``eps_i^2 c d`` exactly; ``"none"`` applies the impulse as it is (pymunk's overshoot).
+
+The wait (``physics.wait``) is ``tf = wait_factor J / friction`` seconds with the nominal
+impulse J, rounded up to whole steps of ``dt``, as the Box2D testbed's frame counter did:
+``"abs"`` uses |J|, ``"signed"`` the signed J as ``Assemble::Step`` does, so a backward
+translation (tf < 0) lasts a single step and the next command lands on moving robots.
 """
 
 from __future__ import annotations
@@ -20,13 +36,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from pymunk._chipmunk_cffi import lib
 
 from ..config.geometry import WALL_RADIUS
 from ..core.commands import Command, Translate, Turn
 from ..core.errors import RunError
 from .world import AssemblyLayout, AssemblyWorld, PhysicsParams
 
-__all__ = ["PhysicsPlant", "translate_impulse", "turn_impulse"]
+__all__ = ["PhysicsPlant", "discrete_speed", "fixed_step_slide", "solved_speed",
+           "translate_impulse", "turn_impulse"]
 
 
 def turn_impulse(angle: float, friction: float, moment: float) -> float:
@@ -45,6 +63,93 @@ def translate_impulse(distance: float, gain: float, friction: float, mass: float
     -2.0
     """
     return math.copysign(math.sqrt(2.0 * abs(distance) * gain * friction * mass), distance)
+
+
+def fixed_step_slide(speed: np.ndarray, loss: float, dt: float) -> np.ndarray:
+    """How far a body started at ``speed`` moves under chipmunk's fixed steps, same shape.
+
+    Each step first moves the body by ``v dt`` and then friction lowers ``v`` by ``loss``
+    (never below 0): ``dt sum_k max(v0 - k loss, 0)`` over k = 0, 1, ...
+
+    >>> fixed_step_slide(np.array([3.0, 2.5]), 1.0, 0.5).tolist()  # 0.5 (3+2+1), 0.5 (2.5+1.5+0.5)
+    [3.0, 2.25]
+    """
+    n = np.abs(speed) / loss
+    k = np.maximum(np.ceil(n) - 1.0, 0.0)  # the last step k with v0 - k loss > 0
+    return np.sign(speed) * dt * loss * ((k + 1.0) * n - k * (k + 1.0) / 2.0)
+
+
+def discrete_speed(distance: np.ndarray, loss: float, dt: float) -> np.ndarray:
+    """The start speed whose fixed-step slide is ``distance`` (the inverse of
+    :func:`fixed_step_slide`), same shape and sign.
+
+    The slide is piecewise linear in ``n = v0 / loss``: for ``k < n <= k + 1`` it is
+    ``dt loss ((k + 1) n - k (k + 1) / 2)``, so with ``T = |distance| / (dt loss)`` the
+    interval is ``k = ceil((sqrt(1 + 8 T) - 1) / 2) - 1`` and ``n = T / (k + 1) + k / 2``.
+
+    >>> v = discrete_speed(np.array([3.0, -2.25, 0.1]), 1.0, 0.5)
+    >>> v.tolist(), fixed_step_slide(v, 1.0, 0.5).tolist()
+    ([3.0, -2.5, 0.2], [3.0, -2.25, 0.1])
+    """
+    distance = np.asarray(distance, dtype=float)
+    return np.copysign(loss * _steps_for(np.abs(distance) / (dt * loss)), distance)
+
+
+def _steps_for(t: np.ndarray) -> np.ndarray:
+    """``n = v0 / loss`` whose fixed-step slide is ``t`` (in units of ``dt loss``)."""
+    k = np.sqrt(8.0 * t + 1.0)
+    k -= 1.0
+    k *= 0.5
+    np.ceil(k, out=k)
+    k -= 1.0
+    np.maximum(k, 0.0, out=k)
+    return t / (k + 1.0) + 0.5 * k
+
+
+def solved_speed(speed: np.ndarray, loss: float, rule: str) -> np.ndarray:
+    """The fixed-step start speed for the continuous-time start ``speed``, same shape.
+
+    ``rule = "continuous"``: the one whose chipmunk slide is the continuous-time slide
+    ``v^2 / (2 a)``; ``"box2d"``: the one whose chipmunk slide is Box2D's for ``speed``
+    (Box2D lowers the speed before it moves the body: ``dt sum_{k >= 1} max(v0 - k loss, 0)``).
+
+    >>> v = solved_speed(np.array([2.0, -2.0]), 1.0, "continuous")
+    >>> [round(x, 12) for x in fixed_step_slide(v, 1.0, 1.0).tolist()]  # v^2 / 2
+    [2.0, -2.0]
+    >>> v = solved_speed(np.array([3.0]), 1.0, "box2d")  # Box2D: 2 + 1
+    >>> [round(x, 12) for x in fixed_step_slide(v, 1.0, 1.0).tolist()]
+    [3.0]
+    """
+    n = np.abs(speed) / loss
+    if rule == "box2d":
+        k = np.ceil(n)
+        k -= 1.0
+        np.maximum(k, 0.0, out=k)
+        t = k * (n - 0.5 * (k + 1.0))
+    else:
+        t = 0.5 * n * n
+    return np.copysign(loss * _steps_for(t), speed)
+
+
+def _solved_floats(speed: list[float], loss: float, rule: str) -> list[float]:
+    """:func:`solved_speed` on a short list, bit for bit the same, without numpy's per-call
+    cost (IEEE arithmetic and correctly rounded sqrt in the same order give the same bits).
+    """
+    out = []
+    for v in speed:
+        n = abs(v) / loss
+        if rule == "box2d":
+            k = max(float(math.ceil(n)) - 1.0, 0.0)
+            t = k * (n - 0.5 * (k + 1.0))
+        else:
+            t = 0.5 * n * n
+        m = max(float(math.ceil((math.sqrt(8.0 * t + 1.0) - 1.0) * 0.5)) - 1.0, 0.0)
+        out.append(math.copysign(loss * (t / (m + 1.0) + 0.5 * m), v))
+    return out
+
+
+#: Up to this many robots the impulses are solved on Python floats, above with numpy.
+_SCALAR_ROBOTS = 32
 
 
 class PhysicsPlant:
@@ -82,6 +187,9 @@ class PhysicsPlant:
             raise ValueError("physics.impulse_noise > 0 needs an np.random.Generator (rng=)")
         self.rng = rng
         self.commands = 0
+        self._pointers = [body._body for body in self.world.robots]
+        self._wait = self.params.wait_factor_for()
+        self._poses: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     # -- Plant protocol -------------------------------------------------------------------
 
@@ -89,34 +197,51 @@ class PhysicsPlant:
         """Nothing to release: the pymunk space is freed with the plant."""
 
     def poses(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Measured robot ``(x, y, theta)``, each shape (n,) [length, length, rad]."""
-        pose = self.world.robot_poses()
-        return pose[:, 0], pose[:, 1], pose[:, 2]
+        """Measured robot ``(x, y, theta)``, each shape (n,) [length, length, rad].
+
+        Read once per command; the arrays are replaced, never changed, by later commands.
+        """
+        if self._poses is None:
+            pose = self.world.robot_poses()
+            self._poses = (pose[:, 0], pose[:, 1], pose[:, 2])
+        return self._poses
 
     def execute(self, command: Command) -> None:
         """Give every robot its share of the command's impulse, then wait until all stop."""
         p, world = self.params, self.world
-        if isinstance(command, Turn):
-            nominal = turn_impulse(float(command.angle), p.friction, world.robot_moment)
+        turn = isinstance(command, Turn)
+        if turn:
+            inertia = world.robot_moment
+            nominal = turn_impulse(float(command.angle), p.friction, inertia)  # type: ignore[union-attr]
         elif isinstance(command, Translate):
             distance = np.asarray(command.distance, dtype=float)
             if distance.ndim != 0:
                 raise ValueError(
                     "the physics plant runs one ensemble: Translate.distance must be a scalar"
                 )
-            nominal = translate_impulse(
-                float(distance), p.translate_gain, p.friction, world.robot_mass
-            )
+            inertia = world.robot_mass
+            nominal = translate_impulse(float(distance), p.translate_gain, p.friction, inertia)
         else:
             raise TypeError(f"unknown command {command!r}")
-        impulses = self._robot_impulses(nominal)
-        if isinstance(command, Turn):
-            for body, L in zip(world.robots, impulses, strict=True):
-                body.angular_velocity += float(L) / body.moment
+        speeds = self._robot_impulses(nominal) / inertia
+        loss = p.friction / inertia * p.dt  # speed friction takes off per step
+        if p.impulse_solve == "none":
+            values = speeds.tolist()
+        elif speeds.size <= _SCALAR_ROBOTS:
+            values = _solved_floats(speeds.tolist(), loss, p.impulse_solve)
         else:
-            for body, J in zip(world.robots, impulses, strict=True):
-                body.apply_impulse_at_local_point((float(J), 0.0), (0.0, 0.0))
+            values = solved_speed(speeds, loss, p.impulse_solve).tolist()
+        if turn:
+            spins = world.state()[len(world.parts):, 5].tolist()
+            for body, w, dw in zip(self._pointers, spins, values, strict=True):
+                lib.cpBodySetAngularVelocity(body, w + dw)
+        else:
+            origin = (0.0, 0.0)
+            for body, dv in zip(self._pointers, values, strict=True):
+                lib.cpBodyApplyImpulseAtLocalPoint(body, (dv * inertia, 0.0), origin)
+        world.touched()
         world.step(self.wait_steps(nominal))
+        self._poses = None
         self.commands += 1
         self._check_inside()
 
@@ -157,11 +282,12 @@ class PhysicsPlant:
 
     def wait_steps(self, nominal: float) -> int:
         """Physics steps a command of nominal impulse ``nominal`` lasts (at least 1)."""
-        tf = self.params.wait() * abs(nominal) / self.params.friction
+        signed = nominal if self.params.wait == "signed" else abs(nominal)
+        tf = self._wait * signed / self.params.friction
         return max(1, math.ceil(tf / self.params.dt - 1e-9))
 
     def part_poses(self) -> np.ndarray:
-        """Part ``[x, y, angle]``, shape (3, 3) for the demo [length, length, rad]."""
+        """Part ``[x, y, angle]``, shape (k, 3) [length, length, rad]."""
         return self.world.part_poses()
 
     @property

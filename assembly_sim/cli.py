@@ -22,6 +22,7 @@ import tomllib
 import traceback
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
 from .core.errors import RunError, ScenarioError
@@ -65,7 +66,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     from .core.registry import engine
     from .render.commands import refuse_unused_render_options
     from .runtime.loop import run
-    from .storage import prepare_out_dir, write_result
+    from .storage import Outputs, check_out_dir, write_result
 
     scenario = _load(args)
     refuse_unused_render_options(args)
@@ -75,7 +76,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
         scenario, options = prepare_scenario(scenario, RenderOptions.from_args(args))
     if args.out is not None:
-        prepare_out_dir(args.out)  # a bad --out fails now, not after the run
+        check_out_dir(args.out)  # a bad --out fails now, not after the run; made at the end
     bar = _progress_bar(scenario.steps, args.quiet, scenario.name)
     done = 0
 
@@ -90,9 +91,19 @@ def cmd_run(args: argparse.Namespace) -> int:
     finally:
         if bar is not None:
             bar.close()
-    wrote = ("nothing written (--out DIR keeps the run)" if args.out is None
-             else f"wrote {write_result(result, args.out)}/summary.json")
+    # Video, still and results appear together, the results last, or none of them does.
+    with Outputs() as outputs:
+        if options is not None:
+            from .render.commands import render_outputs, scenario_extras
+
+            summary = scenario_extras(result.summary, scenario)
+            render_outputs(summary, result.history, options, quiet=args.quiet,
+                           outputs=outputs)
+        if args.out is not None:
+            write_result(result, args.out, outputs)
     if not args.quiet:
+        wrote = ("nothing written (--out DIR keeps the run)" if args.out is None
+                 else f"wrote {args.out}/summary.json")
         s = result.summary
         unit = engine(scenario.engine).time_axis  # continuous runs count solver samples
         print(
@@ -106,11 +117,9 @@ def cmd_run(args: argparse.Namespace) -> int:
             print(f"hexagon {verdict}: corner spread {a['corner_spread']:.3f} (<= "
                   f"{a['spread_tol']:g}), orientation error {a['orientation_error_deg']:.2f} deg"
                   f" (<= {a['angle_tol_deg']:g})")
-    if options is not None:
-        from .render.commands import render_outputs, scenario_extras
-
-        summary = scenario_extras(result.summary, scenario)
-        render_outputs(summary, result.history, options, quiet=args.quiet)
+        for path in outputs.committed:
+            if args.out is None or path.parent != Path(args.out):
+                print(f"wrote {path}{'/' if path.is_dir() else ''}")
     return 0
 
 

@@ -29,6 +29,7 @@ from .output import output_kind, parse_size, validate_fps
 if TYPE_CHECKING:
     from tqdm import tqdm
 
+    from ..storage import Outputs
     from .scene import Glyph
 
 __all__ = ["RenderOptions", "add_render_args", "add_render_commands", "prepare_scenario",
@@ -93,7 +94,24 @@ class RenderOptions:
             output_kind(options.video)
         if options.still is not None and Path(options.still).suffix.lower() != ".png":
             raise ScenarioError(f"--still {options.still}: a still is a PNG; end it in .png")
+        options.check_targets()
         return options
+
+    def check_targets(self) -> None:
+        """Each output can be written (its folder writable, a frames folder empty), checked
+        before any run or rendering: a bad target costs nothing."""
+        from ..storage import check_target
+
+        if self.video is not None:
+            folder = output_kind(self.video) == "png-dir"
+            check_target(_video_target(self.video), "--video", folder=folder)
+        if self.still is not None:
+            check_target(self.still, "--still")
+
+
+def _video_target(video: str) -> Path:
+    """The path a ``--video`` name writes (a frames folder without its trailing /)."""
+    return Path(video.rstrip("/")) if output_kind(video) == "png-dir" else Path(video)
 
 
 def add_render_args(p: argparse.ArgumentParser) -> None:
@@ -233,28 +251,47 @@ class _Bar:
 
 
 def render_outputs(summary: dict[str, Any], history: dict[str, Any], options: RenderOptions,
-                   *, quiet: bool = False) -> list[Path]:
-    """Write the video and / or still that ``options`` ask for; returns the paths."""
+                   *, quiet: bool = False, outputs: Outputs | None = None) -> list[Path]:
+    """Write the video and / or still that ``options`` ask for; returns their paths.
+
+    Both are rendered under temporary names and appear together, or (after an error or
+    an interrupt) neither does. With ``outputs`` they are only staged there, to appear
+    with the rest of that set when it is committed (``run`` adds the results), and
+    nothing is printed.
+    """
+    from ..storage import Outputs
     from . import render_still, render_video
 
+    stage = Outputs() if outputs is None else outputs
     written = []
-    if options.video is not None:
-        bar = _Bar(quiet, f"render {Path(options.video).name}")
-        try:
-            written.append(render_video(
-                summary, history, options.video, fps=options.fps, stride=options.stride,
-                size=options.size, trails=options.trails, glyph=options.glyph,
-                progress=bar))
-        finally:
-            bar.close()
-    if options.still is not None:
-        view = RunView.from_run(summary, history)
-        refuse_straight_trails(view, options.trails)
-        index = sample_of_step(view, still_step(options.frame, view.steps))
-        written.append(render_still(summary, history, options.still, frame=index,
-                                    size=options.size, trails=options.trails,
-                                    glyph=options.glyph))
-    if not quiet:
+    try:
+        if options.video is not None:
+            target = _video_target(options.video)
+            if output_kind(options.video) == "png-dir":
+                dest = f"{stage.folder(target)}/"
+            else:
+                dest = str(stage.file(target, target.suffix))
+            bar = _Bar(quiet, f"render {target.name}")
+            try:
+                render_video(summary, history, dest, fps=options.fps, stride=options.stride,
+                             size=options.size, trails=options.trails, glyph=options.glyph,
+                             progress=bar)
+            finally:
+                bar.close()
+            written.append(target)
+        if options.still is not None:
+            view = RunView.from_run(summary, history)
+            refuse_straight_trails(view, options.trails)
+            index = sample_of_step(view, still_step(options.frame, view.steps))
+            render_still(summary, history, stage.file(options.still, ".png"), frame=index,
+                         size=options.size, trails=options.trails, glyph=options.glyph)
+            written.append(Path(options.still))
+        if outputs is None:
+            stage.commit()
+    finally:
+        if outputs is None:
+            stage.discard()
+    if not quiet and outputs is None:
         for path in written:
             print(f"wrote {path}{'/' if path.is_dir() else ''}")
     return written

@@ -114,7 +114,7 @@ def test_ctrl_c_mid_render_leaves_no_video(tmp_path):
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
     deadline = time.monotonic() + 60
-    while not list(tmp_path.glob(".big.mp4.*.part")) and time.monotonic() < deadline:
+    while not list(tmp_path.glob(".big.mp4.*")) and time.monotonic() < deadline:
         time.sleep(0.05)
     time.sleep(0.3)  # some frames into the file
     proc.send_signal(signal.SIGINT)
@@ -122,4 +122,4 @@ def test_ctrl_c_mid_render_leaves_no_video(tmp_path):
     assert proc.returncode == 130, err
     assert "interrupted" in err
     assert not video.exists()
-    assert not list(tmp_path.glob(".big.mp4.*"))
+    assert not list(tmp_path.glob(".*big.mp4.*"))  # nor a temporary

@@ -173,6 +173,7 @@ def _parse_natnet(data: bytes) -> MocapFrame:
         markers = r.count(f"rigid body {i}'s marker count")
         r.take(f"{3 * markers}f{markers}I{markers}f", f"rigid body {i}'s markers")
         r.take("f", f"rigid body {i}'s marker error")
+        _check_finite(f"NatNet frame rigid body {i}", id_, position, quaternion)
         bodies.append(Body(id_, position, quaternion))
     return MocapFrame(frame, tuple(bodies))
 
@@ -186,12 +187,29 @@ def _parse_relay(data: bytes) -> MocapFrame:
     bodies, frame = [], 0
     for i in range(len(data) // _RELAY.size):
         id_, x, y, z, qx, qy, qz, qw, number = _RELAY.unpack_from(data, i * _RELAY.size)
-        if not (id_ == int(id_) and id_ > 0):
-            raise MocapError(f"relay datagram byte {i * _RELAY.size}: rigid body id {id_} is "
-                             "not a positive whole number")
+        at = f"relay datagram byte {i * _RELAY.size}"
+        # float32 holds whole numbers exactly up to 2**24; NaN and inf are no numbers at all
+        if not (math.isfinite(id_) and id_ == math.floor(id_) and 0 < id_ <= _MAX_ID):
+            raise MocapError(f"{at}: rigid body id {id_} is not a whole number in "
+                             f"1..{_MAX_ID}")
+        if not (math.isfinite(number) and number == math.floor(number)
+                and 0 <= number <= _MAX_ID):
+            raise MocapError(f"{at}: frame number {number} is not a whole number in "
+                             f"0..{_MAX_ID}")
+        _check_finite(at, int(id_), (x, y, z), (qx, qy, qz, qw))
         bodies.append(Body(int(id_), (x, y, z), (qx, qy, qz, qw)))
         frame = int(number)
     return MocapFrame(frame, tuple(bodies))
+
+
+#: largest rigid-body id and frame number a relay datagram's float32 holds exactly
+_MAX_ID = 2**24
+
+
+def _check_finite(at: str, id_: int, position: tuple, quaternion: tuple) -> None:
+    if not all(math.isfinite(v) for v in (*position, *quaternion)):
+        raise MocapError(f"{at}: rigid body {id_}'s position or orientation is not finite "
+                         "(NaN or infinity)")
 
 
 def parse_frame(data: bytes, fmt: str = "natnet") -> MocapFrame:

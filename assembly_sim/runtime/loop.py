@@ -25,8 +25,12 @@ from ..core.errors import RunError
 from ..core.results import Result, Trace
 from .summary import finish
 
-__all__ = ["MAX_COMMANDS_PER_STEP", "Progress", "Run", "build", "run", "run_commands",
-           "sample_steps"]
+__all__ = ["MAX_COMMANDS_PER_STEP", "MAX_POSITION", "Progress", "Run", "build", "check_finite",
+           "run", "run_commands", "sample_steps"]
+
+#: |x|, |y| beyond which a run has diverged: 1000 x the largest coordinate a scenario may
+#: give (config.limits.MAX_ABS), far beyond any distance a valid run covers.
+MAX_POSITION = 1e15
 
 Progress = Callable[[int], None]
 
@@ -58,6 +62,26 @@ def _number(value: np.ndarray) -> Any:
     return float(value) if np.ndim(value) == 0 else np.array(value)
 
 
+def check_finite(k: int, x: np.ndarray, y: np.ndarray, theta: np.ndarray) -> None:
+    """Raise :class:`RunError` naming the first robot whose pose at step ``k`` diverged.
+
+    Diverged: a coordinate or heading not finite, or a coordinate beyond ``MAX_POSITION``.
+
+    ``x``, ``y``, ``theta``: (n,) or (batch, n). Three ``isfinite`` passes over the poses,
+    done at every error sample (a few thousand per run), so the hot path does not pay.
+    """
+    ok = (np.abs(x) <= MAX_POSITION) & (np.abs(y) <= MAX_POSITION) & np.isfinite(theta)
+    if ok.all():
+        return
+    where = np.unravel_index(int(np.argmin(ok)), np.shape(ok))
+    robot = f"robot {where[-1]}" + (f" of ensemble {where[0]}" if len(where) > 1 else "")
+    values = ", ".join(f"{name} = {float(np.asarray(v)[where]):g}"
+                       for name, v in (("x", x), ("y", y), ("theta", theta)))
+    finite = all(np.isfinite(np.asarray(v)[where]) for v in (x, y, theta))
+    problem = f"is beyond |x|, |y| <= {MAX_POSITION:g}" if finite else "is not finite"
+    raise RunError(f"step {k}: {robot} pose {problem} ({values}); the run diverged")
+
+
 class _Recorder:
     """The history of a run: error curves at sampled steps, pose samples, commands sent."""
 
@@ -75,6 +99,7 @@ class _Recorder:
         setup = self.setup
         x, y, theta = setup.plant.poses()
         if k in self.error_at:
+            check_finite(k, x, y, theta)
             dx, dy = x - goal[..., 0], y - goal[..., 1]
             self.errors["step"].append(k)
             self.errors["md"].append(_number(mean_distance(dx, dy)))
@@ -197,6 +222,12 @@ class Run:
 
     def step(self, policy: Policy | None = None) -> Observation:
         """Run one control step (the commands ``policy`` or the run's policy returns)."""
+        # A diverging run overflows to inf and NaN: that is detected at the next error
+        # sample (check_finite, exit 3), so numpy's warnings about it are not shown.
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            return self._step(policy)
+
+    def _step(self, policy: Policy | None) -> Observation:
         setup, recorder = self._setup(), self._recorder
         if recorder is None:
             raise RuntimeError("call reset() before step()")
@@ -332,7 +363,9 @@ def run(scenario: Scenario, *, policy: Policy | None = None,
             raise ValueError(f"engine {spec.name!r} integrates its own control law; it takes "
                              "no policy")
         began = time.perf_counter()
-        trace = spec.load()(scenario, np.random.default_rng(scenario.seed))
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            trace = spec.load()(scenario, np.random.default_rng(scenario.seed))
+        check_finite(trace.steps, trace.x, trace.y, trace.theta)
         return finish(scenario, trace, began)
     with Run(scenario, policy=policy, progress=progress) as loop:
         for _ in loop:

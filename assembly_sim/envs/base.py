@@ -111,7 +111,7 @@ class RunEnv(gym.Env[ObsDict, np.ndarray]):
     def __init__(self, scenario: str | Path | Scenario,
                  overrides: Mapping[str, Any] | Sequence[str] | None = None, *,
                  render_mode: str | None = None, max_translation: float | None = None,
-                 render_size: tuple[int, int] = (480, 480)) -> None:
+                 render_size: tuple[int, int] = (640, 640)) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode={render_mode!r}: expected None or 'rgb_array'")
         self.scenario = resolve_scenario(scenario, overrides)

@@ -56,7 +56,7 @@ class EnsembleEnv(RunEnv):
                  overrides: Mapping[str, Any] | Sequence[str] | None = None, *,
                  render_mode: str | None = None, max_translation: float | None = None,
                  success_distance: float | None = None,
-                 render_size: tuple[int, int] = (480, 480)) -> None:
+                 render_size: tuple[int, int] = (640, 640)) -> None:
         if success_distance is not None and not success_distance >= 0:
             raise ScenarioError(f"success_distance = {success_distance}: expected >= 0")
         self.success_distance = success_distance

@@ -52,7 +52,7 @@ class HexagonEnv(RunEnv):
     def __init__(self, scenario: str | Path | Scenario = DEFAULT_SCENARIO,
                  overrides: Mapping[str, Any] | Sequence[str] | None = None, *,
                  render_mode: str | None = None, max_translation: float | None = None,
-                 render_size: tuple[int, int] = (480, 480)) -> None:
+                 render_size: tuple[int, int] = (640, 640)) -> None:
         super().__init__(scenario, overrides, render_mode=render_mode,
                          max_translation=max_translation, render_size=render_size)
 

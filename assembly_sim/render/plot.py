@@ -188,15 +188,31 @@ def _final(ax: Axes, summary: Mapping[str, Any], history: Mapping[str, Any]) -> 
     _world_patches(ax, summary, None if parts is None else np.asarray(parts, float))
     if len(goals):
         ax.plot(goals[:, 0], goals[:, 1], "o", mfc="none", color="#b8860b", ms=6, label="goal")
-    span = np.ptp(np.r_[final[:, :2].ravel(), goals.ravel()]) if len(final) else 1.0
-    ax.quiver(final[:, 0], final[:, 1], np.cos(final[:, 2]), np.sin(final[:, 2]),
-              color="#e31a1c", angles="xy", scale_units="xy", scale=25.0 / max(span, 1e-9),
-              width=0.004, label="robot (heading)")
+    world = summary.get("world")
+    radius = float(world["robot_radius"]) if isinstance(world, Mapping) and \
+        "robot_radius" in world else None
+    if radius is not None:  # physics: discs with a heading tick, as in the videos
+        from matplotlib.collections import EllipseCollection, LineCollection
+
+        d = np.full(len(final), 2 * radius)
+        ax.add_collection(EllipseCollection(
+            d, d, np.zeros(len(final)), units="xy", offsets=final[:, :2],
+            offset_transform=ax.transData, facecolors="#e31a1c", edgecolors="#7f0000"))
+        ax.plot([], [], "o", color="#e31a1c", label="robot")  # the legend's entry
+        tips = final[:, :2] + radius * np.column_stack([np.cos(final[:, 2]),
+                                                        np.sin(final[:, 2])])
+        ax.add_collection(LineCollection(np.stack([final[:, :2], tips], axis=1).tolist(),
+                                         colors="black", linewidths=1.0))
+    else:
+        span = np.ptp(np.r_[final[:, :2].ravel(), goals.ravel()]) if len(final) else 1.0
+        ax.quiver(final[:, 0], final[:, 1], np.cos(final[:, 2]), np.sin(final[:, 2]),
+                  color="#e31a1c", angles="xy", scale_units="xy",
+                  scale=25.0 / max(span, 1e-9), width=0.004, label="robot (heading)")
     ax.set_aspect("equal", adjustable="datalim")
     ax.autoscale_view()
     ax.set_xlabel("x [length]")
     ax.set_ylabel("y [length]")
-    title = f"{_run_label(summary)}: step {summary.get('steps', '?')}"
+    title = f"{_run_label(summary)}\nstep {summary.get('steps', '?')}"
     if "final_error" in summary:
         title += f", mean distance {summary['final_error']:.4g}"
     assembly = summary.get("assembly")

@@ -42,7 +42,7 @@ def test_check_env_passes(env_id):
     assert unexpected == []
     env.reset(seed=0)
     frame = env.render()
-    assert frame.shape == (480, 480, 3) and frame.dtype == np.uint8
+    assert frame.shape == (640, 640, 3) and frame.dtype == np.uint8
     env.close()
 
 

@@ -208,6 +208,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_hw_command(sub)
     add_sweep_command(sub)
+    from .runtime.validate import add_validate_command
+
+    add_validate_command(sub)
     return parser
 
 

@@ -30,6 +30,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle, PathPatch, Rectangle
 from matplotlib.path import Path
 
+from ..core import registry
 from .frames import RunView
 from .label import GlyphLabel
 
@@ -252,7 +253,8 @@ class Scene:
         err = np.where(view.error > 0, view.error, np.nan)
         panel.semilogy(view.error_step, err, color="#cccccc", linewidth=1.0)
         panel.set_xlim(0, max(float(view.error_step[-1]), 1.0))
-        unit = "solver sample" if view.engine == "continuous" else "control step"
+        spec = registry.ENGINES.get(view.engine)  # what one error sample is, per engine
+        unit = spec.time_axis if spec is not None else "control step"
         panel.set_xlabel(unit, fontsize=9)
         panel.set_ylabel("mean distance", fontsize=9)
         panel.tick_params(labelsize=8)

@@ -188,6 +188,11 @@ class PhysicsPlant:
         self.rng = rng
         self.commands = 0
         self._pointers = [body._body for body in self.world.robots]
+        self._eps = self.eps.tolist()
+        self._floats = self.eps.size <= _SCALAR_ROBOTS
+        x_min, y_min, x_max, y_max = self.world.layout.box
+        margin = 2 * WALL_RADIUS
+        self._bounds = (x_min - margin, y_min - margin, x_max + margin, y_max + margin)
         self._wait = self.params.wait_factor_for()
         self._poses: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
@@ -223,14 +228,22 @@ class PhysicsPlant:
             nominal = translate_impulse(float(distance), p.translate_gain, p.friction, inertia)
         else:
             raise TypeError(f"unknown command {command!r}")
-        speeds = self._robot_impulses(nominal) / inertia
         loss = p.friction / inertia * p.dt  # speed friction takes off per step
-        if p.impulse_solve == "none":
-            values = speeds.tolist()
-        elif speeds.size <= _SCALAR_ROBOTS:
-            values = _solved_floats(speeds.tolist(), loss, p.impulse_solve)
+        if self._floats:  # a few robots: Python floats, the same bits as the numpy path
+            values = [e * nominal for e in self._eps]
+            if p.impulse_noise > 0:
+                assert self.rng is not None
+                noise = p.impulse_noise
+                z = self.rng.standard_normal(self.eps.shape).tolist()
+                values = [j * (1.0 + noise * g) for j, g in zip(values, z, strict=True)]
+            values = [j / inertia for j in values]
+            if p.impulse_solve != "none":
+                values = _solved_floats(values, loss, p.impulse_solve)
         else:
-            values = solved_speed(speeds, loss, p.impulse_solve).tolist()
+            speeds = self._robot_impulses(nominal) / inertia
+            if p.impulse_solve != "none":
+                speeds = solved_speed(speeds, loss, p.impulse_solve)
+            values = speeds.tolist()
         if turn:
             spins = world.state()[len(world.parts):, 5].tolist()
             for body, w, dw in zip(self._pointers, spins, values, strict=True):
@@ -255,6 +268,12 @@ class PhysicsPlant:
         """
         world = self.world
         state = world.state()
+        if state.size:
+            # two reductions first (NaN propagates into them and fails the test below)
+            low, high = state[:, :2].min(axis=0), state[:, :2].max(axis=0)
+            lx, ly, hx, hy = self._bounds
+            if lx <= low[0] and ly <= low[1] and high[0] <= hx and high[1] <= hy:
+                return
         x_min, y_min, x_max, y_max = world.layout.box
         margin = 2 * WALL_RADIUS
         x, y = state[:, 0], state[:, 1]

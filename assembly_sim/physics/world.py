@@ -229,6 +229,7 @@ class AssemblyWorld:
         self.step_seconds = 0.0
         self._reader = _BodyReader(space, self.parts + self.robots)
         self._state: np.ndarray | None = None
+        self._parts: np.ndarray | None = None
 
     def _add_walls(self) -> None:
         """Four frictionless segments whose inner faces are the box edges."""
@@ -289,13 +290,22 @@ class AssemblyWorld:
         world; the array is new after every step, so earlier results stay valid.
         """
         if self._state is None:
-            self._state = self._reader.read()
+            state = self._reader.read()
+            state.flags.writeable = False  # shared by every reader until the next step
+            self._state = state
+            self._parts = None
         return self._state
 
     def robot_poses(self) -> np.ndarray:
-        """Robot ``[x, y, theta]``, shape (n, 3) [length, length, rad] (a view: do not write)."""
+        """Robot ``[x, y, theta]``, shape (n, 3) [length, length, rad] (a read-only view)."""
         return self.state()[len(self.parts):, :3]
 
     def part_poses(self) -> np.ndarray:
-        """Part ``[x, y, angle]`` (the pymunk body pose), shape (k, 3) (a fresh array)."""
-        return self.state()[: len(self.parts), :3].copy()
+        """Part ``[x, y, angle]`` (the pymunk body pose), shape (k, 3) (read-only, a new
+        array after every step)."""
+        state = self.state()
+        if self._parts is None:
+            parts = state[: len(self.parts), :3].copy()
+            parts.flags.writeable = False
+            self._parts = parts
+        return self._parts

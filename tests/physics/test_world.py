@@ -270,3 +270,17 @@ def test_walls_are_frictionless_and_hold() -> None:
 def test_params_are_validated(bad: dict) -> None:
     with pytest.raises(ValueError):
         PhysicsParams(**bad)
+
+
+def test_float_and_numpy_paths_run_bit_for_bit_alike(monkeypatch) -> None:
+    """Small ensembles are solved on Python floats, large ones with numpy: same bits."""
+    from assembly_sim import load, run
+    from assembly_sim.physics import plant as plant_module
+
+    scenario = load("assembly_hexagon", ("seed=3", "physics.impulse_noise=0.05", "steps=700"))
+    floats = run(scenario).summary
+    monkeypatch.setattr(plant_module, "_SCALAR_ROBOTS", 0)
+    arrays = run(scenario).summary
+    assert floats["robots_final"] == arrays["robots_final"]
+    assert floats["parts_final"] == arrays["parts_final"]
+    assert floats["parts_final"] != [list(p) for p in scenario.physics.parts]  # pushed

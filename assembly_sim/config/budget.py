@@ -28,6 +28,9 @@ if TYPE_CHECKING:
 
 __all__ = ["Budget", "EngineLoad", "check_budget", "estimate", "format_bytes"]
 
+#: bytes of the interpreter and the modules a run imports (numpy, scipy, matplotlib's
+#: font for words; the process's resident size before a run is ~150 MiB)
+BASE = 256 * 1024**2
 #: bytes per robot: the engines' per-robot working arrays (measured ~810 at 10^5 robots)
 PER_ROBOT = 1024
 #: bytes per control step: the recorder's command and error lists (measured ~380)
@@ -108,7 +111,8 @@ def estimate(s: Scenario, load: EngineLoad | None = None) -> Budget:
     load = load or EngineLoad()
     n, steps = s.robots.count, s.steps
     commands = registry.engine(s.engine).kind == "commands"
-    memory: dict[str, int] = {"robots (robots.count)": PER_ROBOT * n}
+    memory: dict[str, int] = {"interpreter and modules": BASE,
+                              "robots (robots.count)": PER_ROBOT * n}
     memory.update(load.memory)
     if not commands:
         return Budget(memory, 0, 0, 0.0, dict(load.work))

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -34,7 +35,7 @@ _TOUCH = 1e-9
 Box = Sequence[float]
 
 
-def part_polygons(parts: Sequence[Sequence[float]],
+def part_polygons(parts: Any,
                   diamond: Sequence[Sequence[float]] = DIAMOND) -> np.ndarray:
     """Every part's vertices in the world frame, shape (k, v, 2) [length].
 
@@ -116,8 +117,8 @@ def _nearest_pair(points: np.ndarray) -> tuple[int, int, float]:
         gaps = np.hypot(points[:, None, 0] - points[None, :, 0],
                         points[:, None, 1] - points[None, :, 1])
         np.fill_diagonal(gaps, np.inf)
-        a, b = np.unravel_index(int(np.argmin(gaps)), gaps.shape)
-        return min(int(a), int(b)), max(int(a), int(b)), float(gaps[a, b])
+        row, col = (int(v) for v in np.unravel_index(int(np.argmin(gaps)), gaps.shape))
+        return min(row, col), max(row, col), float(gaps[row, col])
     from scipy.spatial import cKDTree
 
     distance, index = cKDTree(points).query(points, k=2)
@@ -157,9 +158,9 @@ def check_robot_starts(points: np.ndarray, radius: float, box: Box,
         raise ScenarioError(f"start: robot {i} at ({x[i]:g}, {y[i]:g}) with physics.robot_radius"
                             f" = {radius:g} is not inside physics.box = {list(box)}")
     if len(points) > 1:
-        a, b, gap = _nearest_pair(points)
-        if gap < 2 * radius - _TOUCH:
-            raise ScenarioError(f"start: robots {a} and {b} overlap (centres {gap:g} apart, "
+        a, b, apart = _nearest_pair(points)
+        if apart < 2 * radius - _TOUCH:
+            raise ScenarioError(f"start: robots {a} and {b} overlap (centres {apart:g} apart, "
                                 f"physics.robot_radius = {radius:g})")
     poses = np.asarray(parts, dtype=float).reshape(-1, 3)
     if not len(poses):

@@ -133,6 +133,9 @@ def check_target(path: str | Path, option: str, *, folder: bool = False) -> Path
             raise ScenarioError(f"{option} {target}/: exists and is not an empty folder")
     elif target.is_dir():
         raise ScenarioError(f"{option} {target}: is a directory; give a file name")
+    elif os.path.lexists(target) and not stat.S_ISREG(target.lstat().st_mode):
+        # a device, pipe or link is never replaced by a result (as root: /dev/null!)
+        raise ScenarioError(f"{option} {target}: exists and is not a regular file")
     _writable_dir(_nearest_existing(target.parent), option, target)
     return target
 

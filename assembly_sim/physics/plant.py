@@ -150,6 +150,8 @@ def _solved_floats(speed: list[float], loss: float, rule: str) -> list[float]:
 
 #: Up to this many robots the impulses are solved on Python floats, above with numpy.
 _SCALAR_ROBOTS = 32
+#: Noise-free runs remember the speeds of this many distinct commands (the turn repeats).
+_SOLVED_CACHE = 64
 
 
 class PhysicsPlant:
@@ -190,6 +192,7 @@ class PhysicsPlant:
         self._pointers = [body._body for body in self.world.robots]
         self._eps = self.eps.tolist()
         self._floats = self.eps.size <= _SCALAR_ROBOTS
+        self._solved: dict[tuple[bool, float], list[float]] = {}
         x_min, y_min, x_max, y_max = self.world.layout.box
         margin = 2 * WALL_RADIUS
         self._bounds = (x_min - margin, y_min - margin, x_max + margin, y_max + margin)
@@ -229,7 +232,10 @@ class PhysicsPlant:
         else:
             raise TypeError(f"unknown command {command!r}")
         loss = p.friction / inertia * p.dt  # speed friction takes off per step
-        if self._floats:  # a few robots: Python floats, the same bits as the numpy path
+        key = (turn, nominal)
+        if key in self._solved:  # noise free: the same command gives the same speeds
+            values = self._solved[key]
+        elif self._floats:  # a few robots: Python floats, the same bits as the numpy path
             values = [e * nominal for e in self._eps]
             if p.impulse_noise > 0:
                 assert self.rng is not None
@@ -244,6 +250,8 @@ class PhysicsPlant:
             if p.impulse_solve != "none":
                 speeds = solved_speed(speeds, loss, p.impulse_solve)
             values = speeds.tolist()
+        if p.impulse_noise == 0 and len(self._solved) < _SOLVED_CACHE:
+            self._solved[key] = values
         if turn:
             spins = world.state()[len(world.parts):, 5].tolist()
             for body, w, dw in zip(self._pointers, spins, values, strict=True):
@@ -268,10 +276,16 @@ class PhysicsPlant:
         """
         world = self.world
         state = world.state()
-        if state.size:
+        lx, ly, hx, hy = self._bounds
+        if state.shape[0] <= 2 * _SCALAR_ROBOTS:  # few bodies: Python beats numpy's per-call cost
+            xs, ys = state[:, 0].tolist(), state[:, 1].tolist()
+            # min/max may skip a NaN, the sum never does (x * 0 is NaN for NaN and inf)
+            if (not xs or (lx <= min(xs) and max(xs) <= hx and ly <= min(ys)
+                           and max(ys) <= hy and (sum(xs) + sum(ys)) * 0.0 == 0.0)):
+                return
+        elif state.size:
             # two reductions first (NaN propagates into them and fails the test below)
             low, high = state[:, :2].min(axis=0), state[:, :2].max(axis=0)
-            lx, ly, hx, hy = self._bounds
             if lx <= low[0] and ly <= low[1] and high[0] <= hx and high[1] <= hy:
                 return
         x_min, y_min, x_max, y_max = world.layout.box

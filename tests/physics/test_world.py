@@ -284,3 +284,19 @@ def test_float_and_numpy_paths_run_bit_for_bit_alike(monkeypatch) -> None:
     assert floats["robots_final"] == arrays["robots_final"]
     assert floats["parts_final"] == arrays["parts_final"]
     assert floats["parts_final"] != [list(p) for p in scenario.physics.parts]  # pushed
+
+
+@pytest.mark.parametrize("scalar", [32, 0], ids=["floats", "numpy"])
+@pytest.mark.parametrize("where", [(90.0, 40.0), (0.0, -9.0), (math.nan, 40.0), (math.inf, 1.0)])
+def test_a_body_flung_out_of_the_box_fails_the_run(monkeypatch, scalar, where) -> None:
+    from assembly_sim.core.errors import RunError
+    from assembly_sim.physics import plant as plant_module
+
+    monkeypatch.setattr(plant_module, "_SCALAR_ROBOTS", scalar)
+    plant = PhysicsPlant(thesis_eps(), PhysicsParams())
+    plant.execute(Turn(0.1))  # inside: fine
+    plant.world.parts[1].position = where
+    # a non-finite position poisons the step, so another body may be named first
+    expected = "part 1" if math.isfinite(where[0]) else r"part \d"
+    with pytest.raises(RunError, match=f"{expected} is at .*, outside physics.box"):
+        plant.execute(Turn(0.1))

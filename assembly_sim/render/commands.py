@@ -84,9 +84,11 @@ class RenderOptions:
             raise ScenarioError(f"--stride {args.stride}: expected a whole number >= 1")
         try:
             trails = tuple(int(t) for t in args.trails.split(",") if t.strip())
+            if any(t < 0 for t in trails):  # -1 would silently mean the last robot
+                raise ValueError
         except ValueError:
             raise ScenarioError(
-                f"--trails {args.trails}: expected robot indices, e.g. 0,7,42") from None
+                f"--trails {args.trails}: expected robot indices >= 0, e.g. 0,7,42") from None
         options = cls(video=args.video, still=args.still, frame=args.frame,
                       fps=validate_fps(fps), stride=args.stride, size=parse_size(args.size),
                       trails=trails, glyph=args.glyph)
@@ -318,6 +320,8 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 #: The file each kind of plot goes to by default (in the first run directory).
 PLOT_NAMES = {"error": "errors.png", "trajectories": "trajectories.png", "final": "final.png"}
+#: The file a sweep folder's plot goes to by default (in the sweep folder).
+SWEEP_PLOT = "sweep.png"
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
@@ -327,6 +331,11 @@ def cmd_plot(args: argparse.Namespace) -> int:
     for run_dir in args.run_dirs:
         if not Path(run_dir).is_dir():
             raise ScenarioError(f"{run_dir}: no such run directory")
+    sweeps = [d for d in args.run_dirs if (Path(d) / "sweep.json").is_file()]
+    if sweeps:
+        return _plot_sweep(args, sweeps)
+    if args.metric is not None:
+        raise ScenarioError("--metric applies to a sweep folder (one with sweep.json)")
     out = Path(args.out) if args.out else Path(args.run_dirs[0]) / PLOT_NAMES[args.kind]
     if out.suffix.lower() != ".png":
         raise ScenarioError(f"--out {out}: plots are PNG; use a name ending in .png")
@@ -355,6 +364,25 @@ def cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def _plot_sweep(args: argparse.Namespace, sweeps: list[str]) -> int:
+    """``plot DIR`` on a sweep's --out: the metric against each grid key (sweep.plot)."""
+    from ..sweep import plot_sweep
+
+    if len(args.run_dirs) > 1:
+        raise ScenarioError(f"plot: {sweeps[0]} is a sweep folder; plot it alone (overlays "
+                            "are for run directories)")
+    if args.kind != "error" or args.robots:
+        raise ScenarioError("--kind and --robots apply to run directories, not to a sweep "
+                            "folder; use --metric NAME")
+    out = Path(args.out) if args.out else Path(sweeps[0]) / SWEEP_PLOT
+    if out.suffix.lower() != ".png":
+        raise ScenarioError(f"--out {out}: plots are PNG; use a name ending in .png")
+    path = plot_sweep(sweeps[0], out, args.metric)
+    if not args.quiet:
+        print(f"wrote {path}")
+    return 0
+
+
 def _label(run_dir: str, count: int) -> str:
     """A run's legend label: its folder name (the path when names repeat)."""
     return Path(run_dir).name or str(run_dir)
@@ -378,13 +406,17 @@ def add_render_commands(sub: Any) -> None:
     p = sub.add_parser("plot", help="plot saved runs to PNG: error curves overlaid, "
                                     "trajectories, final frame")
     p.add_argument("run_dirs", nargs="+", metavar="DIR",
-                   help="run directories (summary.json, history.npz); several overlay")
+                   help="run directories (summary.json, history.npz); several overlay. A "
+                        "sweep's --out (sweep.json): the metric against each grid key")
     p.add_argument("--kind", choices=tuple(PLOT_NAMES), default="error",
                    help="error: error curves (semilogy, one line per run when several); "
                         "trajectories: paths, start '+', end 'o'; final: the last frame")
     p.add_argument("--robots", metavar="I,J,...", help="robots drawn by --kind trajectories")
+    p.add_argument("--metric", metavar="NAME",
+                   help="a sweep folder's metric to draw, e.g. final_error (default: "
+                        "assembly.success if the runs have it, else final_error)")
     p.add_argument("--out", metavar="FILE.png",
                    help="where the plot goes (default: errors.png, trajectories.png or "
-                        "final.png in the first DIR)")
+                        "final.png in the first DIR; sweep.png in a sweep folder)")
     p.add_argument("--quiet", action="store_true", help="no 'wrote' line")
     p.set_defaults(func=cmd_plot)

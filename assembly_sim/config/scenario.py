@@ -221,7 +221,7 @@ class Continuous:
 
     ``u2`` is the turning rate: ``constant`` (u2 = 1, eq. 2.10) or ``cos_sqrt``
     (u2 = cos(sqrt(t)), sec. 3.1). Errors are kept at t = 0 and at ``samples`` times
-    spaced logarithmically from min(1, t_end) to ``t_end`` (Appendix A.1.1's
+    spaced logarithmically from 1 (t_end / 1000 if t_end <= 1) to ``t_end`` (Appendix A.1.1's
     ``logspace(0, 5, 1000)``).
     """
 

@@ -84,12 +84,18 @@ def ensemble_rhs(
 
 
 def log_times(t_end: float, samples: int) -> np.ndarray:
-    """t = 0 followed by ``samples`` log-spaced times from min(1, t_end) to ``t_end``.
+    """t = 0 followed by ``samples`` log-spaced times from 1 to ``t_end``.
+
+    A ``t_end`` of 1 or less starts at ``t_end / 1000`` instead, so the times still
+    increase (the solver needs them sorted).
 
     >>> log_times(100.0, 3).tolist()
     [0.0, 1.0, 10.0, 100.0]
+    >>> log_times(0.1, 2).tolist()
+    [0.0, 0.0001, 0.1]
     """
-    return np.concatenate([[0.0], np.geomspace(min(1.0, t_end), t_end, samples)])
+    low = 1.0 if t_end > 1.0 else t_end / 1000.0
+    return np.concatenate([[0.0], np.geomspace(low, t_end, samples)])
 
 
 def run_continuous(

@@ -111,3 +111,13 @@ def test_discrete_only_keys_are_rejected():
     with pytest.raises(ScenarioError, match="obstacles"):
         run(load(THESIS / "point_to_point.toml",
                  SMALL + ("obstacles=[{x = 5.0, y = 5.0, radius = 1.0}]",)))
+
+
+@pytest.mark.parametrize("t_end", [1.0, 0.01])
+def test_a_short_horizon_samples_increasing_times(t_end):
+    # found by tools/soak.py: t_end <= 1 gave equal times and solve_ivp's ValueError
+    assert np.all(np.diff(log_times(t_end, 5)) > 0)
+    result = run(load(THESIS / "point_to_point.toml", SMALL + (f"continuous.t_end={t_end}",)))
+    times = result.history["error_time"]
+    assert np.all(np.diff(times) > 0) and times[-1] == pytest.approx(t_end)
+    assert np.isfinite(result.summary["final_error"])

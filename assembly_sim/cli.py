@@ -23,7 +23,7 @@ import traceback
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 from .core.errors import RunError, ScenarioError
 
@@ -164,11 +164,21 @@ def _add_scenario_args(p: argparse.ArgumentParser) -> None:
     )
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line usage error (exit 2), not the whole usage block.
+
+    Sub-commands' parsers are made with the parser's own class, so this covers them too.
+    """
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .core.version import __version__
     from .render.commands import add_render_args, add_render_commands
 
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="assembly-sim",
         description="Steer many robots with one shared command.",
     )

@@ -311,6 +311,9 @@ def cmd_hw(args: argparse.Namespace) -> int:
                 except OSError as err:
                     raise ScenarioError(f"--script {path}: cannot read it ({err.strerror})") \
                         from None
+                except UnicodeDecodeError as err:
+                    raise ScenarioError(f"--script {path}: not UTF-8 text (byte {err.start})") \
+                        from None
                 manual_mode(scenario, text, args.out, source=str(path), quiet=args.quiet)
         else:
             seconds = args.seconds

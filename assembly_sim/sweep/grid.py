@@ -167,6 +167,8 @@ def typed_value(key: str, hint: Any, text: str, where: str) -> Any:
         raise ScenarioError(f"{where}: a value must be on one line")
     try:
         value = tomllib.loads(f"v = {text}")["v"]
+    except RecursionError:
+        raise ScenarioError(f"{where}: the value is nested too deeply") from None
     except tomllib.TOMLDecodeError:
         if _takes_text(hint):
             return text
@@ -369,6 +371,6 @@ def cell_text(value: Any) -> str:
     if isinstance(value, str) and value and value == value.strip() and "\n" not in value:
         try:
             tomllib.loads(f"v = {value}")
-        except tomllib.TOMLDecodeError:
+        except (tomllib.TOMLDecodeError, RecursionError):
             return value  # --set reads it back as this string
     return toml_text(value)

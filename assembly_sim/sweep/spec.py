@@ -208,6 +208,9 @@ def read_sweep_file(source: str | Path) -> SweepFile:
         raise ScenarioError(f"--sweep {path}: cannot read it ({err})") from None
     except tomllib.TOMLDecodeError as err:
         raise ScenarioError(f"{path}: not valid TOML: {err}") from None
+    except RecursionError:  # tomllib recurses once per level of [ and {
+        raise ScenarioError(f"{path}: not valid TOML: arrays or tables nested too deeply") \
+            from None
     unknown = sorted(set(table) - _FILE_KEYS)
     if unknown:
         raise ScenarioError(f"{path}: unknown key {unknown[0]!r} (allowed: "

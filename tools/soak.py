@@ -91,7 +91,9 @@ def run_case(case: tuple[str, dict[str, Any]]) -> tuple[str, str, bool]:
         else:
             try:
                 result = a.run(scenario)
-            except (RunError, ScenarioError) as err:
+            except ScenarioError as err:  # the build's checks (e.g. robot starts)
+                outcome, detail = "rejected", str(err)
+            except RunError as err:
                 outcome, detail = "run_error", str(err)
             except Exception:  # noqa: BLE001
                 outcome, detail = "crash", traceback.format_exc(limit=-3)
@@ -255,7 +257,7 @@ def soak(cases: Any, pool: Pool, timeout: float, title: str) -> Counter[str]:
         counts[outcome] += 1
         counts["warnings"] += warned
         counts["assembled"] += detail == "assembled"
-        if outcome in BAD and outcome not in examples:
+        if (outcome in BAD or outcome == "run_error") and outcome not in examples:
             examples[outcome] = detail or repr(case)
         if warned and "warnings" not in examples:
             examples["warnings"] = repr(case)

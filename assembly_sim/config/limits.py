@@ -31,8 +31,9 @@ MAX_ABS = 1e12
 MAX_ROBOTS = 10_000_000
 #: steps: control steps of one run (the recorder keeps ~400 bytes per step).
 MAX_CONTROL_STEPS = 10_000_000
-#: robots x steps: about a day of numpy work on one core at ~1 ns per robot-step.
-MAX_ROBOT_STEPS = 10**14
+#: robots x steps: about a day on one core at the noisy discrete engine's ~100 ns per
+#: robot-step (10^6 robots x 100 steps took 10 s in tools/soak.py).
+MAX_ROBOT_STEPS = 10**12
 #: goal.phases[].until: goal steps of a trajectory (T x n x 2 floats are precomputed).
 MAX_GOAL_STEPS = 100_000_000
 #: physics.goal_steps_per_control_step.

@@ -42,6 +42,7 @@ __all__ = [
     "Control",
     "Formation",
     "Hardware",
+    "Kinematic",
     "Noise",
     "Obstacle",
     "Physics",
@@ -125,6 +126,24 @@ class Control:
     dispersion: bool = False
     #: k > 0: least-squares open-loop control over k steps (eq. 2.17) instead of feedback
     horizon: int = bound(0, min=0, max=L.MAX_HORIZON)
+
+
+@dataclass(frozen=True)
+class Kinematic:
+    """How the ``discrete`` engine runs a whole run (``run()``, ``assembly-sim run``).
+
+    ``path``: ``"auto"`` takes the fused numba kernel (``kinematic.fast``) when the
+    scenario is eligible: fixed goals, no obstacles, calibration, turning radius or
+    least squares, no policy of the caller's; ``"plain"`` always runs the numpy plant
+    command by command; ``"fast"`` insists on the kernel (a scenario it cannot serve is
+    an error naming the key). The choice depends on the scenario alone, so a scenario
+    and seed give the same bits on every machine. The kernel's noise comes from its own
+    random stream: a noisy run gives other samples than ``"plain"`` with the same
+    statistics; noise-free runs agree to ~1e-15. Stepping a run (``Run``, ``view``, the
+    Gymnasium environments) always uses the plain path.
+    """
+
+    path: Literal["auto", "plain", "fast"] = "auto"
 
 
 Shape = Literal[
@@ -427,6 +446,7 @@ class Scenario:
     obstacles: tuple[Obstacle, ...] = bound((), items=L.MAX_OBSTACLES)
     avoidance: Avoidance = field(default_factory=Avoidance)
     calibration: Calibration = field(default_factory=Calibration)
+    kinematic: Kinematic = field(default_factory=Kinematic)
 
     def __post_init__(self) -> None:
         check_scenario(self)

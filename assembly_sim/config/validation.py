@@ -116,6 +116,11 @@ def _check_calibration(s: Scenario) -> None:
         )
 
 
+def _check_path(s: Scenario) -> None:
+    if s.kinematic.path == "fast":
+        registry.fast_path(s)  # a one-line ScenarioError if the fast path cannot serve s
+
+
 def engine_load(s: Scenario) -> EngineLoad:
     """Run the engine's own check (the registry's ``check``) and return what it adds."""
     check = registry.engine(s.engine).check
@@ -129,4 +134,5 @@ def check_scenario(s: Scenario) -> None:
     _check_goals(s)
     _check_engine(s)
     _check_calibration(s)
+    _check_path(s)
     check_budget(s, engine_load(s))

@@ -6,7 +6,9 @@ and which cross-key check its scenarios get. Validation, the run loop, the CLI a
 renderer all read this table; an engine's name appears nowhere else. Resolving the check
 imports no plant package, so loading a scenario never loads pymunk, scipy or pyserial.
 
-Adding an engine is one module with a builder plus one entry here.
+Adding an engine is one module with a builder plus one entry here. An engine may also
+name a fast path (:class:`FastPath`): whole runs of the scenarios it serves, without the
+per-command loop; :func:`fast_path` decides, from the scenario alone, whether a run takes it.
 """
 
 from __future__ import annotations
@@ -16,8 +18,8 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-__all__ = ["DEFAULT_ENGINE", "ENGINES", "FEATURES", "EngineSpec", "check_options", "engine",
-           "resolve"]
+__all__ = ["DEFAULT_ENGINE", "ENGINES", "FEATURES", "EngineSpec", "FastPath", "check_options",
+           "engine", "fast_blocker", "fast_path", "resolve"]
 
 #: Every scenario feature an engine may or may not support (see ``config.validation``).
 FEATURES = (
@@ -29,6 +31,27 @@ FEATURES = (
     "calibration.enabled",
     "robots.turning_radius",
 )
+
+
+@dataclass(frozen=True)
+class FastPath:
+    """An engine's fast path: ``"module:function"`` strings, resolved when a run needs them.
+
+    Attributes
+    ----------
+    run : ``run(scenario, *, error_steps, pose_steps, progress=None, threads=None) -> Trace``,
+        the whole run; the history has the run loop's keys.
+    blocker : ``blocker(scenario) -> str | None``: the first scenario key that needs the
+        plain path, or None; must import nothing heavy (it runs when a scenario loads).
+    batch : ``batch(scenarios, *, error_steps, pose_steps, threads=None) -> list[Trace]``,
+        several runs in one call, each identical to its run alone.
+    batch_key : ``batch_key(scenario) -> hashable``: runs with equal keys can share a batch.
+    """
+
+    run: str
+    blocker: str
+    batch: str | None = None
+    batch_key: str | None = None
 
 
 @dataclass(frozen=True)
@@ -51,6 +74,7 @@ class EngineSpec:
         do instead; giving one is a one-line error (``assembly-sim run``, ``check``,
         ``render``, ``view``).
     description : one line for ``assembly-sim list`` and the README.
+    fast : its fast path, if it has one (taken as the scenario's ``kinematic.path`` says).
     """
 
     name: str
@@ -62,6 +86,7 @@ class EngineSpec:
     time_axis: str = "control step"
     options: Mapping[str, str] = field(default_factory=dict)
     description: str = ""
+    fast: FastPath | None = None
 
     def load(self) -> Callable[..., Any]:
         """The engine's entry point (imports its package)."""
@@ -83,7 +108,14 @@ ENGINES: dict[str, EngineSpec] = {
         EngineSpec(
             "discrete", "assembly_sim.kinematic.engine:build_discrete",
             features=frozenset(FEATURES),
-            description="kinematic unicycles, eq. 2.15 with odometry noise (numpy)",
+            description="kinematic unicycles, eq. 2.15 with odometry noise (numpy; a fused "
+                        "numba kernel for the core policy)",
+            fast=FastPath(
+                run="assembly_sim.kinematic.fast.runner:run_fast",
+                blocker="assembly_sim.kinematic.fast.eligibility:blocker",
+                batch="assembly_sim.kinematic.fast.runner:run_fast_batch",
+                batch_key="assembly_sim.kinematic.fast.runner:batch_key",
+            ),
         ),
         EngineSpec(
             "continuous", "assembly_sim.kinematic.continuous:continuous_trace", kind="trace",
@@ -119,6 +151,39 @@ DEFAULT_ENGINE = "discrete"
 def engine(name: str) -> EngineSpec:
     """The registry entry of engine ``name`` (``KeyError`` if there is none)."""
     return ENGINES[name]
+
+
+def fast_blocker(scenario: Any) -> str | None:
+    """Why ``scenario`` cannot take its engine's fast path (a key, worded), or None."""
+    spec = ENGINES[scenario.engine]
+    if spec.fast is None:
+        return f"engine {spec.name!r} has no fast path"
+    why: str | None = resolve(spec.fast.blocker)(scenario)
+    return why
+
+
+def fast_path(scenario: Any, policy: Any = None) -> FastPath | None:
+    """The fast path a run of ``scenario`` takes, or None for the plain path.
+
+    ``kinematic.path``: ``"plain"`` never takes it; ``"auto"`` takes it when the scenario
+    is eligible (:func:`fast_blocker`) and no policy of the caller's replaces the engine's;
+    ``"fast"`` takes it or raises a one-line ``ScenarioError`` naming what needs the plain
+    path. The choice depends on the scenario alone, never on the machine.
+    """
+    from .errors import ScenarioError
+
+    path = scenario.kinematic.path
+    if path == "plain":
+        return None
+    why = fast_blocker(scenario)
+    if why is None and policy is not None:
+        why = "a policy of your own (run(scenario, policy=...))"
+    if why is not None:
+        if path == "fast":
+            raise ScenarioError(f"kinematic.path = 'fast': {why} needs the plain path; set "
+                                "kinematic.path = 'auto' or 'plain'")
+        return None
+    return ENGINES[scenario.engine].fast
 
 
 def check_options(name: str, given: Iterable[str]) -> None:

@@ -23,16 +23,22 @@ from ..goals.formations import formation_headings, formation_points
 from .ensemble import KinematicEnsemble
 from .turning import CentreOfRotation, TurningRadiusVehicles
 
-__all__ = ["build_discrete"]
+__all__ = ["build_discrete", "discrete_start"]
+
+
+def discrete_start(scenario: Scenario,
+                   rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The start points ``(n, 2)``, headings ``(n,)`` (drawn from ``rng`` if random) and
+    true eps ``(n,)`` of a discrete scenario; the plain and the fast path both start here."""
+    start = formation_points(scenario.start, scenario.robots.count)
+    theta = formation_headings(scenario.start, start, rng)
+    return start, theta, scenario.robots.epsilons()
 
 
 def build_discrete(scenario: Scenario, rng: np.random.Generator,
                    policy: Policy | None = None) -> Setup:
     """The ``Setup`` of a ``discrete`` scenario; ``policy`` replaces the engine's own."""
-    n = scenario.robots.count
-    start = formation_points(scenario.start, n)
-    theta = formation_headings(scenario.start, start, rng)
-    eps = scenario.robots.epsilons()
+    start, theta, eps = discrete_start(scenario, rng)
     ensemble = KinematicEnsemble(start[:, 0], start[:, 1], theta, eps, scenario.noise, rng)
     goals = goals_for(scenario)
     belief = initial_belief(scenario.calibration, eps)

@@ -6,6 +6,11 @@ the Gymnasium environment, the live view and the hardware modes. It builds the e
 from the scenario's seed, records what was actually sent, and closes the plant however
 the run ends. It knows nothing of turn/translate order: a control step is whatever
 commands the policy returns before it returns None.
+
+:func:`run` drives a whole run. For scenarios an engine's fast path serves (the
+registry's ``fast``; for ``discrete``, the fused kernel of ``kinematic.fast`` as
+``kinematic.path`` says) it hands the run to that path and records the same history;
+stepping a run with :class:`Run` always takes the plain path.
 """
 
 from __future__ import annotations
@@ -26,7 +31,7 @@ from ..core.results import Result, Trace
 from .summary import finish
 
 __all__ = ["MAX_COMMANDS_PER_STEP", "MAX_POSITION", "Progress", "Run", "build", "check_finite",
-           "run", "run_commands", "sample_steps"]
+           "check_fast_trace", "record_plan", "run", "run_commands", "sample_steps"]
 
 #: |x|, |y| beyond which a run has diverged: 1000 x the largest coordinate a scenario may
 #: give (config.limits.MAX_ABS), far beyond any distance a valid run covers.
@@ -41,6 +46,16 @@ MAX_COMMANDS_PER_STEP = 1000
 def sample_steps(steps: int, samples: int) -> np.ndarray:
     """At most ``samples`` control steps in 0..steps, first and last always included."""
     return np.unique(np.linspace(0, steps, min(samples, steps + 1)).round().astype(int))
+
+
+def record_plan(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
+    """The steps a run records: error samples (E,) and pose samples (S,), as the recorder.
+
+    Poses at step 0, the last step and every ``record.poses_every`` steps.
+    """
+    steps, every = scenario.steps, scenario.record.poses_every
+    poses = {0, steps} | (set(range(every, steps + 1, every)) if every else set())
+    return sample_steps(steps, scenario.record.error_samples), np.array(sorted(poses))
 
 
 def build(scenario: Scenario, rng: np.random.Generator, policy: Policy | None = None) -> Setup:
@@ -157,7 +172,8 @@ class Run:
     the first observation; ``step()`` runs one control step and returns the observation
     after it (both are copies, safe to keep); ``close()`` releases the plant. Iterating
     runs the remaining steps, so the whole loop is ``for _ in run: pass``. Use it as a
-    context manager to close on error.
+    context manager to close on error. It always takes the engine's plain path: a fast
+    path (``kinematic.path``) runs whole runs only, through :func:`run`.
 
     Parameters
     ----------
@@ -346,7 +362,10 @@ def run(scenario: Scenario, *, policy: Policy | None = None,
 
     ``policy`` replaces the engine's own (see :class:`Run`); engines that integrate in
     their own loop (continuous time) take none. ``progress`` is called with the control
-    step after each step; ``"auto"`` shows a tqdm bar (a widget in a notebook).
+    step after each step (after each chunk of steps on a fast path); ``"auto"`` shows a
+    tqdm bar (a widget in a notebook). A scenario the engine's fast path serves runs on
+    it (``core.registry.fast_path``; ``kinematic.path``), with the same history keys and
+    summary; a policy of your own always takes the plain path.
     """
     spec = registry.engine(scenario.engine)
     if progress == "auto":
@@ -367,8 +386,35 @@ def run(scenario: Scenario, *, policy: Policy | None = None,
             trace = spec.load()(scenario, np.random.default_rng(scenario.seed))
         check_finite(trace.steps, trace.x, trace.y, trace.theta)
         return finish(scenario, trace, began)
+    fast = registry.fast_path(scenario, policy)
+    if fast is not None:
+        return _run_fast(scenario, fast, progress)
     with Run(scenario, policy=policy, progress=progress) as loop:
         for _ in loop:
             pass
         return loop.result()
 
+
+
+def _run_fast(scenario: Scenario, fast: registry.FastPath, progress: Progress | None) -> Result:
+    """The whole run on the engine's fast path, checked for divergence as the loop checks."""
+    began = time.perf_counter()
+    errors, poses = record_plan(scenario)
+    trace: Trace = registry.resolve(fast.run)(scenario, error_steps=errors, pose_steps=poses,
+                                              progress=progress)
+    check_fast_trace(trace)
+    return finish(scenario, trace, began)
+
+
+def check_fast_trace(trace: Trace) -> None:
+    """Raise :class:`RunError` if a fast run diverged: at the first error sample whose mean
+    distance is not finite or beyond ``MAX_POSITION`` (the loop checks the poses at each
+    sample; the kernel leaves only the curves), else at the final poses."""
+    md = np.asarray(trace.history["mean_distance"])
+    bad = ~(np.abs(md) <= MAX_POSITION)
+    if bad.any():
+        i = int(np.argmax(bad))
+        step = int(trace.history["error_step"][i])
+        raise RunError(f"step {step}: the mean distance to the goals is {float(md[i]):g}; "
+                       "the run diverged")
+    check_finite(trace.steps, trace.x, trace.y, trace.theta)

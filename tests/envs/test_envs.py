@@ -71,7 +71,8 @@ def test_the_ensemble_agent_reproduces_run_step_for_step():
         total += reward
         done = terminated or truncated
     assert truncated and not terminated and info["step"] == 60
-    ours, ref = env.unwrapped.result(), run(scenario)
+    # the env steps a Run, on the plain path; run() would take the fast one (1e-15 apart)
+    ours, ref = env.unwrapped.result(), run(with_changes(scenario, {"kinematic.path": "plain"}))
     np.testing.assert_array_equal(ours.history["u"], ref.history["u"])
     assert ours.summary["final_error"] == ref.summary["final_error"]
     msd = ref.history["mean_squared_distance"]

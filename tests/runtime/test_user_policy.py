@@ -107,5 +107,7 @@ def test_run_is_steppable_and_closes_the_plant():
     loop.close()
     assert closed == [True]
     assert result.summary["steps"] == 3
-    assert result.summary == run(scenario).summary | {"wall_seconds": result.summary[
-        "wall_seconds"]}
+    # Run steps on the plain path; run() would take the fast one (1e-15 apart)
+    plain = scenario.with_changes({"kinematic.path": "plain"})
+    assert result.summary == run(plain).summary | {"wall_seconds": result.summary[
+        "wall_seconds"], "provenance": result.summary["provenance"]}

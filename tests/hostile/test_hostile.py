@@ -10,7 +10,7 @@ subprocess with a timeout, and checks:
 * no ``Traceback`` and no ``Warning:`` on stderr, and at most 3 stderr lines;
 * the work folder is unchanged, except for the paths a successful case lists in
   ``creates`` (which must then exist; ``*`` matches any name, e.g. ``frames/*``) or
-  ``modifies``;
+  ``modifies``, and after a failure those in ``creates_on_failure`` (a hardware log);
 * every JSON file a successful case writes is standard JSON (no ``NaN`` / ``Infinity``).
 
 The work folder sits three levels below the snapshot root, so a path that escapes it
@@ -288,7 +288,9 @@ def test_hostile_case(case: dict[str, Any], tmp_path: Path, good_run: Path,
     assert "Warning:" not in stderr, f"a warning reached the terminal:\n{shown}"
 
     prefix = outcome["work"].relative_to(root).as_posix() + "/"
-    creates = [prefix + p for p in case.get("creates", ())] if code == 0 else []
+    # a failed hardware run keeps its log (the one exception to "complete outputs or none")
+    creates = [prefix + p for p in case.get("creates" if code == 0 else "creates_on_failure",
+                                            ())]
     modifies = {prefix + p for p in case.get("modifies", ())} if code == 0 else set()
     new = sorted(p for p in set(after) - set(before)
                  if not any(fnmatch.fnmatchcase(p, pattern) for pattern in creates))

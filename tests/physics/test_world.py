@@ -300,3 +300,13 @@ def test_a_body_flung_out_of_the_box_fails_the_run(monkeypatch, scalar, where) -
     expected = "part 1" if math.isfinite(where[0]) else r"part \d"
     with pytest.raises(RunError, match=f"{expected} is at .*, outside physics.box"):
         plant.execute(Turn(0.1))
+
+
+def test_the_public_batch_call_reads_the_same_state() -> None:
+    """The reader's fallback (pymunk.batch.get_space_bodies) if pymunk's internals change."""
+    plant = PhysicsPlant(thesis_eps(), PhysicsParams(sleep_time=0.05))
+    plant.execute(Translate(2.0))
+    reader = plant.world._reader
+    fast = reader.read()
+    reader.fast = None
+    np.testing.assert_array_equal(reader.read(), fast)

@@ -161,8 +161,10 @@ def check_physics(s: Scenario) -> EngineLoad:
         raise ScenarioError(
             f"the fastest robot could move {t.travel:.3g} in one physics step (physics.dt = "
             f"{p.dt:g}, physics.friction = {p.friction:g}, physics.robot_density = "
-            f"{p.robot_density:g}), more than physics.robot_radius + the wall's half thickness"
-            f" = {reach:g}: it could pass through a wall (tunnelling); lower physics.dt")
+            f"{p.robot_density:g}, physics.translate_gain = {p.translate_gain:g}, "
+            f"physics.impulse_noise = {p.impulse_noise:g}), more than physics.robot_radius + "
+            f"the wall's half thickness = {reach:g}: it could pass through a wall (tunnelling);"
+            " lower physics.dt")
     bodies = s.robots.count + len(p.parts)
     if t.run_steps * bodies > MAX_BODY_STEPS:
         raise ScenarioError(

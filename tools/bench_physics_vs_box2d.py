@@ -12,11 +12,12 @@ neighbour hits both sides alike):
   (the port at its own constants: FRICTION 50, radius 1, density 1, 60 Hz, 8/3 iterations,
   the C++'s signed wait). Target: ratio <= 1.0 (aim 0.5).
 - **1b, time per physics step at equal constants**: the project's run (``wall_seconds /
-  physics_steps`` from its summary.json) vs the port given the project's friction, radius,
-  density, dt and iterations (``--preset project``, subprocess, control loop time / world
-  steps). Also the bare worlds stepped ``--bare-steps`` times with no controller, in this
-  process: the project's ``AssemblyWorld`` and the port's world with Box2D sleeping off
-  (pymunk's space does not sleep) and on (the testbed's default). Target: run ratio <= 1.0.
+  physics_steps`` from its summary.json) vs the port given the bundled scenario's friction,
+  radius, density, dt, iterations and wait rule (read from the scenario, subprocess,
+  control loop time / world steps). Also the bare worlds stepped ``--bare-steps`` times
+  with no controller, in this process: the project's ``AssemblyWorld`` and the port's
+  world with Box2D sleeping off (the bundled scenario does not sleep) and on (the
+  testbed's default). Target: run ratio <= 1.0.
 
 Needs the ``Box2D`` package (pybox2d); without it the benchmark prints why and exits 0.
 """
@@ -68,9 +69,21 @@ def project_run() -> dict[str, Any]:
             "assembled": summary.get("assembly", {}).get("success")}
 
 
-def port_run(preset: str) -> dict[str, Any]:
+def project_constants() -> list[str]:
+    """The port's flags for the bundled scenario's friction, radius, density, iterations,
+    rate and wait rule (pymunk's one iteration count taken as Box2D's velocity iterations)."""
+    sys.path.insert(0, str(ROOT))  # this checkout's assembly_sim, as the subprocesses
+    import assembly_sim
+
+    p = assembly_sim.load(SCENARIO).physics
+    return ["--friction", repr(p.friction), "--radius", repr(p.robot_radius),
+            "--density", repr(p.robot_density), "--iterations", str(p.iterations),
+            "--hz", repr(1.0 / p.dt), "--wait", p.wait]
+
+
+def port_run(preset: str, extra: list[str] | None = None) -> dict[str, Any]:
     """The port as a whole process; its JSON holds the control loop's own time."""
-    wall, out = _timed([sys.executable, str(PORT), "--preset", preset, "--json"])
+    wall, out = _timed([sys.executable, str(PORT), "--preset", preset, "--json", *(extra or [])])
     result = json.loads(out)
     return {"process_s": wall, "run_s": float(result["wall_s"]),
             "physics_steps": int(result["physics_steps"]),
@@ -98,7 +111,13 @@ def bare_port(n_steps: int, sleep: bool) -> float:
     sys.path.insert(0, str(ROOT / "tools"))
     import box2d_hexagon
 
-    params = dataclasses.replace(box2d_hexagon.PRESETS["project"], sleep=sleep)
+    import assembly_sim
+
+    p = assembly_sim.load(SCENARIO).physics
+    params = dataclasses.replace(
+        box2d_hexagon.PRESETS["project"], friction=p.friction, robot_radius=p.robot_radius,
+        robot_density=p.robot_density, velocity_iterations=p.iterations, hz=1.0 / p.dt,
+        wait=p.wait, sleep=sleep)
     return box2d_hexagon.step_bare(params, n_steps)
 
 
@@ -111,10 +130,11 @@ def bench(repeat: int, bare_steps: int) -> dict[str, Any]:
             best[key] = row
 
     bare = {"project": float("inf"), "port_nosleep": float("inf"), "port_sleep": float("inf")}
+    constants = project_constants()
     for _ in range(repeat):
         keep("project", project_run())
         keep("port_thesis", port_run("thesis"))
-        keep("port_project", port_run("project"))
+        keep("port_project", port_run("project", constants))
         bare["project"] = min(bare["project"], bare_project(bare_steps))
         bare["port_nosleep"] = min(bare["port_nosleep"], bare_port(bare_steps, False))
         bare["port_sleep"] = min(bare["port_sleep"], bare_port(bare_steps, True))
@@ -138,7 +158,7 @@ def table(result: dict[str, Any]) -> str:
     runs = result["runs"]
     names = {"project": "assembly_sim run assembly_hexagon",
              "port_thesis": "box2d port, thesis constants (F 50, r 1, rho 1)",
-             "port_project": "box2d port, project constants (F 1.5, r 0.6, rho 3)"}
+             "port_project": "box2d port, the scenario's constants"}
     lines = [f"{'case':<52} {'process s':>9} {'run s':>7} {'steps':>8} {'us/step':>8} assembled"]
     for key, name in names.items():
         r = runs[key]

@@ -37,15 +37,18 @@ from .core.errors import RunError, ScenarioError
 from .core.results import Result
 
 __all__ = [
-    "MAX_HISTORY_BYTES", "MAX_JSON_BYTES", "Outputs", "atomic_path", "check_out_dir",
-    "check_target", "dumps_strict", "prepare_out_dir", "read_history", "read_json_file",
-    "read_summary", "shareable", "write_result",
+    "COMPRESS_MAX_BYTES", "MAX_HISTORY_BYTES", "MAX_JSON_BYTES", "Outputs", "atomic_path",
+    "check_out_dir", "check_target", "dumps_strict", "prepare_out_dir", "read_history",
+    "read_json_file", "read_summary", "shareable", "write_result",
 ]
 
 #: Largest ``summary.json`` (or other JSON input) read [bytes].
 MAX_JSON_BYTES = 512 * 1024 * 1024
 #: Largest total of the arrays in a ``history.npz`` read [bytes] (before a memory check).
 MAX_HISTORY_BYTES = 64 * 1024**3
+#: Largest history [bytes] written compressed: above it ``history.npz`` is stored without
+#: compression (deflating 10^6-robot poses takes ~0.5 s per 10 MB and saves ~6 %).
+COMPRESS_MAX_BYTES = 32 * 1024**2
 
 
 def shareable(path: Path) -> None:
@@ -344,7 +347,8 @@ def write_result(result: Result, out_dir: str | Path, outputs: Outputs | None = 
 
     With ``outputs`` the two files are only staged there (committed with the rest of the
     set); without, they are committed together at once. A non-finite summary value or
-    history array is a :class:`RunError` and nothing is written.
+    history array is a :class:`RunError` and nothing is written. A history of more than
+    :data:`COMPRESS_MAX_BYTES` is stored uncompressed (``np.load`` reads both alike).
     """
     out = Path(out_dir)
     text = dumps_strict(result.summary, "summary.json", indent=1) + "\n"
@@ -361,7 +365,8 @@ def write_result(result: Result, out_dir: str | Path, outputs: Outputs | None = 
         try:
             with open(history_tmp, "wb") as fh:
                 # Values typed Any: numpy's stub lets ``**`` also fill its ``allow_pickle``.
-                np.savez_compressed(fh, **arrays)
+                big = sum(a.nbytes for a in arrays.values()) > COMPRESS_MAX_BYTES
+                (np.savez if big else np.savez_compressed)(fh, **arrays)
         except OSError as err:
             raise _cannot_write(out / "history.npz", err) from None
         if own:
@@ -429,7 +434,9 @@ _SUMMARY_TYPES: dict[str, tuple[type, ...]] = {
     "format": (str,), "scenario": (str,), "engine": (str,), "steps": (int,), "seed": (int,),
     "robots": (int,), "initial_error": (int, float), "final_error": (int, float),
     "wall_seconds": (int, float), "error": (dict,), "world": (dict,), "obstacles": (list,),
-    "robots_final": (list,), "parts_final": (list,), "assembly": (dict,),
+    # a list, or above summary.INLINE_ROBOTS {"in": "history.npz", "keys": [...]}
+    "robots_final": (list, dict), "goals_final": (list, dict), "epsilon": (list, dict),
+    "parts_final": (list,), "assembly": (dict,),
 }
 #: keys every summary has
 _SUMMARY_REQUIRED = ("scenario", "engine", "steps")
@@ -473,6 +480,9 @@ _HISTORY_SHAPES: dict[str, tuple[str, ...]] = {
     "error_step": ("E",), "error_time": ("E",), "mean_distance": ("E",),
     "mean_squared_distance": ("E",), "lyapunov": ("E",),
     "command_step": ("C",), "command_kind": ("C",), "command_value": ("C",),
+    # a large run's final state (runtime.summary.PER_ROBOT_KEYS)
+    "final_x": ("n",), "final_y": ("n",), "final_theta": ("n",), "final_goal_x": ("n",),
+    "final_goal_y": ("n",), "epsilon": ("n",),
 }
 _STEP_KEYS = ("pose_step", "error_step", "command_step")
 _MAX_NDIM = 4

@@ -1,4 +1,10 @@
-"""The JSON-ready summary of a finished run, with its format version and provenance."""
+"""The JSON-ready summary of a finished run, with its format version and provenance.
+
+A summary stays small at any n: above :data:`INLINE_ROBOTS` robots the per-robot lists
+(``robots_final``, ``goals_final``, ``epsilon``) are not written into it; the arrays go
+to the history (``history.npz``) and the summary says where, e.g. ``"robots_final":
+{"in": "history.npz", "keys": ["final_x", "final_y", "final_theta"]}``.
+"""
 
 from __future__ import annotations
 
@@ -12,11 +18,36 @@ from ..config.scenario import Scenario, scenario_table
 from ..core.results import FORMAT, Result, Trace
 from ..core.version import __version__
 
-__all__ = ["finish", "provenance", "summarize"]
+__all__ = ["INLINE_ROBOTS", "PER_ROBOT_KEYS", "finish", "per_robot_arrays", "provenance",
+           "summarize"]
+
+#: The most robots whose final poses, goals and eps are listed in the summary itself
+#: (10^4 robots: ~0.8 MB of JSON); above it they are history arrays (``PER_ROBOT_KEYS``).
+INLINE_ROBOTS = 10_000
+#: summary key -> the history arrays that hold it above ``INLINE_ROBOTS`` robots
+PER_ROBOT_KEYS = {
+    "epsilon": ("epsilon",),
+    "robots_final": ("final_x", "final_y", "final_theta"),
+    "goals_final": ("final_goal_x", "final_goal_y"),
+}
 
 
 def _rows(*columns: np.ndarray) -> list[list[float]]:
     return np.stack(columns, axis=-1).tolist()
+
+
+def _robots(trace: Trace) -> int:
+    return int(np.shape(trace.x)[-1])
+
+
+def per_robot_arrays(trace: Trace) -> dict[str, np.ndarray]:
+    """The history arrays of a large run's final state (empty up to ``INLINE_ROBOTS``)."""
+    if _robots(trace) <= INLINE_ROBOTS:
+        return {}
+    goal = np.asarray(trace.goal)
+    return {"final_x": np.asarray(trace.x), "final_y": np.asarray(trace.y),
+            "final_theta": np.asarray(trace.theta), "final_goal_x": goal[..., 0],
+            "final_goal_y": goal[..., 1], "epsilon": np.asarray(trace.eps)}
 
 
 def summarize(scenario: Scenario, trace: Trace) -> dict[str, Any]:
@@ -35,16 +66,20 @@ def summarize(scenario: Scenario, trace: Trace) -> dict[str, Any]:
         "scenario": scenario.name,
         "engine": scenario.engine,
         "seed": scenario.seed,
-        "robots": int(np.shape(trace.x)[-1]),
+        "robots": _robots(trace),
         "steps": trace.steps,
         "initial_error": float(history["mean_distance"][0]),
         "final_error": float(history["mean_distance"][-1]),
         "error": error,
-        "epsilon": trace.eps.tolist(),
-        "robots_final": _rows(trace.x, trace.y, trace.theta),
-        "goals_final": np.asarray(trace.goal).tolist(),
-        "parts_final": [],
     }
+    if summary["robots"] > INLINE_ROBOTS:  # never made into lists: ~100 bytes per robot
+        summary.update({key: {"in": "history.npz", "keys": list(names)}
+                        for key, names in PER_ROBOT_KEYS.items()})
+    else:
+        summary["epsilon"] = trace.eps.tolist()
+        summary["robots_final"] = _rows(trace.x, trace.y, trace.theta)
+        summary["goals_final"] = np.asarray(trace.goal).tolist()
+    summary["parts_final"] = []
     summary.update(trace.report)
     return summary
 
@@ -74,8 +109,9 @@ def provenance(scenario: Scenario) -> dict[str, Any]:
 def finish(scenario: Scenario, trace: Trace, began: float) -> Result:
     """The :class:`Result` of a trace: summary with timing, version and provenance."""
     summary = summarize(scenario, trace)
+    history = {**trace.history, **per_robot_arrays(trace)}
     # Wall time is reported, never used: simulated time is counted in steps.
     summary["wall_seconds"] = round(time.perf_counter() - began, 3)
     summary["version"] = __version__
     summary["provenance"] = provenance(scenario)
-    return Result(summary=summary, history=trace.history)
+    return Result(summary=summary, history=history)

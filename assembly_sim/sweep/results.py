@@ -101,7 +101,7 @@ def read_rows(out: Path) -> dict[int, dict[str, Any]]:
         try:
             row = json.loads(path.read_text(encoding="utf-8"))
             rows[int(row["index"])] = row
-        except (json.JSONDecodeError, KeyError, TypeError, ValueError):
+        except (OSError, KeyError, TypeError, ValueError, RecursionError):
             raise ScenarioError(f"{path}: not a sweep row; was it edited?") from None
     return rows
 
@@ -225,13 +225,12 @@ def write_sweep_json(out: Path, sweep: Sweep, rows: Mapping[int, Mapping[str, An
 
 def read_sweep_json(out: Path) -> dict[str, Any] | None:
     """``out/sweep.json`` if present (None if not); a one-line error if unreadable."""
+    from ..storage import read_json_file
+
     path = Path(out) / "sweep.json"
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
+    if not path.exists() and not path.is_symlink():
         return None
-    except (OSError, json.JSONDecodeError) as err:
-        raise ScenarioError(f"{path}: not readable ({err})") from None
+    data = read_json_file(path)  # strict, bounded; only ScenarioError
     if not isinstance(data, dict) or not str(data.get("format", "")).startswith(
             "assembly_sim.sweep/"):
         raise ScenarioError(f"{path}: not a sweep's sweep.json")

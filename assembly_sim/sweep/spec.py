@@ -134,7 +134,7 @@ class Sweep:
             return cls(d["scenario"], d["source"], d["scenario_text"], sets,
                        tuple(Axis.from_dict(a) for a in d["grid"]),
                        tuple(int(s) for s in d["seeds"]), d.get("description", ""))
-        except (KeyError, TypeError, AttributeError) as err:
+        except (KeyError, TypeError, AttributeError, ValueError, OverflowError) as err:
             raise ScenarioError(f"sweep.json: the definition is incomplete ({err})") from None
 
 

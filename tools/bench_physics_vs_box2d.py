@@ -2,7 +2,8 @@
 
 Usage::
 
-    .venv/bin/python tools/bench_physics_vs_box2d.py [--repeat R] [--bare-steps N] [--json]
+    .venv/bin/python tools/bench_physics_vs_box2d.py [--repeat R] [--bare-steps N]
+        [--set KEY=VALUE ...] [--json]
 
 Everything is timed in this one invocation, best of ``--repeat`` (interleaved, so a noisy
 neighbour hits both sides alike):
@@ -57,12 +58,24 @@ def _timed(cmd: list[str]) -> tuple[float, str]:
     return wall, done.stdout
 
 
+#: ``--set KEY=VALUE`` overrides of the bundled scenario (none: the demo as shipped).
+SETS: list[str] = []
+
+
+def _scenario() -> Any:
+    sys.path.insert(0, str(ROOT))  # this checkout's assembly_sim, as the subprocesses
+    import assembly_sim
+
+    return assembly_sim.load(SCENARIO, SETS)
+
+
 def project_run() -> dict[str, Any]:
     """The bundled hexagon as a whole ``assembly_sim run`` process."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "hexagon"
+        sets = [arg for kv in SETS for arg in ("--set", kv)]
         wall, _ = _timed([sys.executable, "-m", "assembly_sim", "run", "assembly_hexagon",
-                          "--out", str(out)])
+                          "--out", str(out), *sets])
         summary = json.loads((out / "summary.json").read_text())
     return {"process_s": wall, "run_s": float(summary["wall_seconds"]),
             "physics_steps": int(summary["physics_steps"]),
@@ -72,10 +85,7 @@ def project_run() -> dict[str, Any]:
 def project_constants() -> list[str]:
     """The port's flags for the bundled scenario's friction, radius, density, iterations,
     rate and wait rule (pymunk's one iteration count taken as Box2D's velocity iterations)."""
-    sys.path.insert(0, str(ROOT))  # this checkout's assembly_sim, as the subprocesses
-    import assembly_sim
-
-    p = assembly_sim.load(SCENARIO).physics
+    p = _scenario().physics
     return ["--friction", repr(p.friction), "--radius", repr(p.robot_radius),
             "--density", repr(p.robot_density), "--iterations", str(p.iterations),
             "--hz", repr(1.0 / p.dt), "--wait", p.wait]
@@ -92,12 +102,10 @@ def port_run(preset: str, extra: list[str] | None = None) -> dict[str, Any]:
 
 def bare_project(n_steps: int) -> float:
     """Seconds for ``n_steps`` of the project's world with no controller."""
-    sys.path.insert(0, str(ROOT))  # this checkout's assembly_sim, as the subprocesses
-    import assembly_sim
+    scenario = _scenario()  # puts this checkout on sys.path first
     from assembly_sim.physics.engine import physics_params
     from assembly_sim.physics.world import AssemblyLayout, AssemblyWorld
 
-    scenario = assembly_sim.load(SCENARIO)
     p = scenario.physics
     layout = AssemblyLayout(box=tuple(p.box), part_starts=tuple(map(tuple, p.parts)))
     world = AssemblyWorld(physics_params(scenario), layout)
@@ -111,9 +119,7 @@ def bare_port(n_steps: int, sleep: bool) -> float:
     sys.path.insert(0, str(ROOT / "tools"))
     import box2d_hexagon
 
-    import assembly_sim
-
-    p = assembly_sim.load(SCENARIO).physics
+    p = _scenario().physics
     params = dataclasses.replace(
         box2d_hexagon.PRESETS["project"], friction=p.friction, robot_radius=p.robot_radius,
         robot_density=p.robot_density, velocity_iterations=p.iterations, hz=1.0 / p.dt,
@@ -181,8 +187,13 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3, help="best of R (3)")
     parser.add_argument("--bare-steps", type=int, default=100_000, help="bare world steps")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="override a key of the bundled scenario, e.g. physics.wait=signed"
+                        " (the port follows its friction, radius, density, iterations, rate"
+                        " and wait rule)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     args = parser.parse_args(argv)
+    SETS[:] = args.set
     try:
         import Box2D  # noqa: F401
     except ImportError:

@@ -16,7 +16,8 @@ stepping a run with :class:`Run` always takes the plain path.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
+from functools import partial
 from typing import Any, Literal
 
 import numpy as np
@@ -31,7 +32,7 @@ from ..core.results import Result, Trace
 from .summary import finish
 
 __all__ = ["MAX_COMMANDS_PER_STEP", "MAX_POSITION", "Progress", "Run", "build", "check_finite",
-           "check_fast_trace", "record_plan", "run", "run_commands", "sample_steps"]
+           "check_fast_trace", "record_plan", "run", "run_commands", "run_many", "sample_steps"]
 
 #: |x|, |y| beyond which a run has diverged: 1000 x the largest coordinate a scenario may
 #: give (config.limits.MAX_ABS), far beyond any distance a valid run covers.
@@ -418,3 +419,74 @@ def check_fast_trace(trace: Trace) -> None:
         raise RunError(f"step {step}: the mean distance to the goals is {float(md[i]):g}; "
                        "the run diverged")
     check_finite(trace.steps, trace.x, trace.y, trace.theta)
+
+
+#: Most robots x runs in one batched kernel call of :func:`run_many` (its arrays, ~200 B
+#: per robot and pose sample, stay ~0.5 GB at most).
+MAX_BATCH_ROBOTS = 2_000_000
+
+
+def run_many(scenarios: Sequence[Scenario], *, threads: int | None = None,
+             return_exceptions: bool = False) -> list[Result | BaseException]:
+    """Run several scenarios; those a fast path can batch share kernel calls.
+
+    Scenarios its engine's fast path serves and whose ``batch_key`` is equal (for the
+    kinematic kernel: the same robots.count, steps, control and record keys; seeds, noise,
+    formations and eps may differ) run as rows of one batched call, each row on its own
+    random stream: every result is bit for bit ``run(scenario)``'s, except
+    ``wall_seconds`` (the batch's time shared equally). The others run one by one.
+    ``threads`` is the kernel's thread count (None: numba's default); it never changes
+    results. With ``return_exceptions`` a run that fails leaves its exception in the list
+    instead of raising.
+    """
+    results: list[Result | BaseException | None] = [None] * len(scenarios)
+    groups: dict[Any, list[int]] = {}
+    for i, s in enumerate(scenarios):
+        fast = registry.fast_path(s)
+        if fast is not None and fast.batch is not None and fast.batch_key is not None:
+            key = (s.engine, registry.resolve(fast.batch_key)(s))
+            groups.setdefault(key, []).append(i)
+            continue
+        results[i] = _attempt(partial(run, s), return_exceptions)
+    for rows in groups.values():
+        spec = registry.engine(scenarios[rows[0]].engine).fast
+        assert spec is not None and spec.batch is not None
+        per = max(1, MAX_BATCH_ROBOTS // scenarios[rows[0]].robots.count)
+        for start in range(0, len(rows), per):
+            chunk = rows[start:start + per]
+            for i, result in zip(chunk, _run_batch(spec, [scenarios[i] for i in chunk],
+                                                   threads, return_exceptions), strict=True):
+                results[i] = result
+    return [r for r in results if r is not None]
+
+
+def _attempt(call: Callable[[], Result], keep: bool) -> Result | BaseException:
+    try:
+        return call()
+    except Exception as err:  # noqa: BLE001 - handed back to the caller who asked for it
+        if not keep:
+            raise
+        return err
+
+
+def _run_batch(fast: registry.FastPath, scenarios: list[Scenario], threads: int | None,
+               keep: bool) -> list[Result | BaseException]:
+    assert fast.batch is not None
+    began = time.perf_counter()
+    errors, poses = record_plan(scenarios[0])
+    try:
+        traces: list[Trace] = registry.resolve(fast.batch)(scenarios, error_steps=errors,
+                                                           pose_steps=poses, threads=threads)
+    except Exception:
+        if not keep:
+            raise
+        # which row failed, and why: each alone (a failure names its own scenario)
+        return [_attempt(partial(run, s), keep) for s in scenarios]
+    share = (time.perf_counter() - began) / len(scenarios)
+    out: list[Result | BaseException] = []
+    for s, trace in zip(scenarios, traces, strict=True):
+        def one(s: Scenario = s, trace: Trace = trace) -> Result:
+            check_fast_trace(trace)
+            return finish(s, trace, time.perf_counter() - share)
+        out.append(_attempt(one, keep))
+    return out

@@ -47,6 +47,8 @@ __all__ = [
 Kind = Literal["mp4", "gif", "png-dir"]
 
 _EXTENSIONS: dict[str, Kind] = {".mp4": "mp4", ".gif": "gif"}
+#: smallest frame side [pixels] a frame lays out in (label, colour bar, drawing)
+MIN_SIZE = 160
 
 
 def output_kind(name: str | os.PathLike[str]) -> Kind:
@@ -80,7 +82,7 @@ def validate_fps(fps: float) -> float:
 
 
 def parse_size(text: str) -> tuple[int, int]:
-    """``"640x480"`` as ``(640, 480)``: even numbers from 64 to 4096 (H.264 yuv420p).
+    """``"640x480"`` as ``(640, 480)``: even numbers from 160 to 4096 (H.264 yuv420p).
 
     >>> parse_size("640x640")
     (640, 640)
@@ -90,10 +92,11 @@ def parse_size(text: str) -> tuple[int, int]:
         size = (int(w), int(h)) if sep else None
     except ValueError:
         size = None
-    if size is None or not all(64 <= v <= 4096 and v % 2 == 0 for v in size):
+    # below ~140 px the label and colour bar leave the drawing no room (matplotlib fails)
+    if size is None or not all(MIN_SIZE <= v <= 4096 and v % 2 == 0 for v in size):
         raise ScenarioError(
-            f"--size {text}: expected WIDTHxHEIGHT with even numbers in 64..4096, e.g. 640x640"
-        )
+            f"--size {text}: expected WIDTHxHEIGHT with even numbers in {MIN_SIZE}..4096, "
+            "e.g. 640x640")
     return size
 
 

@@ -104,7 +104,9 @@ def hexagon_sweep(sizes: Sizes) -> Sweep:
         axes = tuple(dataclasses.replace(a, values=a.values[::sizes.hexagon_every], spec=None)
                      for a in sweep.axes)
         sweep = dataclasses.replace(sweep, axes=axes)
-    return sweep
+    return dataclasses.replace(sweep, description="Hexagon assembly (Fig. 5.1): success rate "
+                               f"against physics.impulse_noise, {len(sweep.seeds)} seeds per "
+                               "level")
 
 
 def hexagon_key(row: Row) -> str:

@@ -12,6 +12,7 @@ global state.
 from __future__ import annotations
 
 import math
+import textwrap
 from pathlib import Path
 from typing import Any
 
@@ -101,7 +102,7 @@ def _axis_panel(ax: Any, sweep: Sweep, points: list[dict[str, Any]], a: int, met
         ax.set_ylim(-0.03, 1.03)
     band = "95 % Wilson interval" if is_rate else "quartiles"
     ax.set_xlabel(axis.label if len(axis.keys) == 1 else f"{axis.keys[0]} (= {axis.label})")
-    ax.set_ylabel(f"{metric} ({'rate' if is_rate else 'median'}, band: {band})")
+    ax.set_ylabel(f"{metric}\n({'rate' if is_rate else 'median'}, band: {band})")
     ax.grid(True, which="both", alpha=0.3)
     if len(grid) > 1:
         ax.legend(fontsize="small")
@@ -173,8 +174,9 @@ def plot_sweep(sweep_dir: str | Path, out_path: str | Path, metric: str | None =
         ax.set_ylabel(f"{curves[0][3].replace('_', ' ')} (median over seeds)")
         ax.legend(fontsize="x-small")
         ax.grid(True, which="both", alpha=0.3)
-    title = sweep.description or sweep.scenario
-    fig.suptitle(f"{title} ({data['finished']} of {data['runs']} runs)", fontsize="medium")
+    title = f"{sweep.description or sweep.scenario} ({data['finished']} of {data['runs']} runs)"
+    # wrapped to the figure's width (~12 characters per inch at this size)
+    fig.suptitle(textwrap.fill(title, int(12 * 5.0 * panels)), fontsize="medium")
     out_path = Path(out_path)
     out_path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out_path, dpi=110)

@@ -5,6 +5,11 @@ row's result depends only on them (every run makes its own generator from its se
 it cannot depend on scheduling order, worker count or executor. A run that raises
 becomes a ``failed`` outcome with a one-line reason; only an executor that breaks (a
 worker process killed, a lost cluster) stops the sweep, as :class:`SweepAborted`.
+
+Batching: rows that differ only in their seed or ``noise.*`` keys, of a scenario an
+engine's fast path serves (the kinematic kernel), go to a worker together and run as rows
+of one batched kernel call (``runtime.loop.run_many``). Each row is still bit for bit the
+run ``assembly-sim run`` gives it alone; only ``wall_seconds`` is the batch's time shared.
 """
 
 from __future__ import annotations
@@ -13,8 +18,9 @@ import math
 import os
 import signal
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any, Protocol
 
 from .. import ScenarioError
@@ -22,9 +28,13 @@ from ..core.errors import RunError
 from .results import scalar_metrics
 
 __all__ = [
-    "DaskExecutor", "Executor", "InProcessExecutor", "Outcome", "PoolExecutor", "SweepAborted",
-    "Task", "default_workers", "load_scenario", "make_executor", "run_task", "scenario_for",
+    "MAX_BATCH_ROWS", "DaskExecutor", "Executor", "InProcessExecutor", "Outcome",
+    "PoolExecutor", "SweepAborted", "Task", "batch_tasks", "default_workers", "load_scenario",
+    "make_executor", "run_batch_task", "run_task", "scenario_for",
 ]
+
+#: Most rows in one batched task (a batch runs in one worker, in one kernel call).
+MAX_BATCH_ROWS = 64
 
 Pairs = tuple[tuple[str, Any], ...]
 
@@ -77,6 +87,14 @@ def _one_line(err: BaseException) -> str:
     return f"{type(err).__name__}: {text[0]}" if text else type(err).__name__
 
 
+def _finite_metrics(summary: Mapping[str, Any]) -> dict[str, Any]:
+    metrics = scalar_metrics(summary)
+    bad = [k for k, v in metrics.items() if isinstance(v, float) and not math.isfinite(v)]
+    if bad:
+        raise RunError(f"{bad[0]} = {metrics[bad[0]]} is not finite; the run diverged")
+    return metrics
+
+
 def run_task(task: Task) -> Outcome:
     """Run one row; any exception from loading or running becomes a failed outcome."""
     from .. import run
@@ -84,15 +102,85 @@ def run_task(task: Task) -> Outcome:
     began = time.perf_counter()
     try:
         result = run(scenario_for(task))
-        metrics = scalar_metrics(result.summary)
-        bad = [k for k, v in metrics.items() if isinstance(v, float) and not math.isfinite(v)]
-        if bad:
-            raise RunError(f"{bad[0]} = {metrics[bad[0]]} is not finite; the run diverged")
+        metrics = _finite_metrics(result.summary)
     except Exception as err:  # one bad row must not sink the sweep
         return Outcome(task.index, "failed", _one_line(err),
                        wall_seconds=round(time.perf_counter() - began, 3))
     return Outcome(task.index, "ok", "", metrics, round(time.perf_counter() - began, 3),
                    result if task.keep else None)
+
+
+def run_batch_task(batch: Sequence[Task], threads: int | None = None) -> list[Outcome]:
+    """Run rows together (``runtime.loop.run_many``); each row's outcome as ``run_task``'s.
+
+    ``threads``: the kernel's threads (1 in worker processes: the workers are the
+    parallelism). ``wall_seconds`` of each row is the batch's time over its rows.
+    """
+    from ..runtime.loop import run_many
+
+    if len(batch) == 1:
+        return [run_task(batch[0])]
+    began = time.perf_counter()
+    loaded, failed = [], {}
+    for task in batch:
+        try:
+            loaded.append((task, scenario_for(task)))
+        except Exception as err:  # this row fails; the others still run
+            failed[task.index] = _one_line(err)
+    results = run_many([s for _, s in loaded], threads=threads, return_exceptions=True)
+    wall = round((time.perf_counter() - began) / len(batch), 3)
+    by_index: dict[int, Outcome] = {
+        i: Outcome(i, "failed", reason, wall_seconds=wall) for i, reason in failed.items()}
+    for (task, _), result in zip(loaded, results, strict=True):
+        try:
+            if isinstance(result, BaseException):
+                raise result
+            metrics = _finite_metrics(result.summary)
+        except Exception as err:
+            by_index[task.index] = Outcome(task.index, "failed", _one_line(err),
+                                           wall_seconds=wall)
+            continue
+        by_index[task.index] = Outcome(task.index, "ok", "", metrics, wall,
+                                       result if task.keep else None)
+    return [by_index[t.index] for t in batch]
+
+
+def _batch_group(task: Task) -> str:
+    """Rows with equal keys differ only in their seed and ``noise.*`` values."""
+    rest = tuple((k, v) for k, v in task.overrides
+                 if k != "seed" and not k.startswith("noise."))
+    return repr((task.text, task.source, rest, task.keep))
+
+
+def _batchable(task: Task) -> bool:
+    """Whether the row's scenario runs on a fast path that batches (a bad row: no)."""
+    from ..core import registry
+
+    try:
+        fast = registry.fast_path(scenario_for(task))
+    except Exception:  # the row fails on its own, with its reason
+        return False
+    return fast is not None and fast.batch is not None
+
+
+def batch_tasks(tasks: Sequence[Task], workers: int = 1) -> list[list[Task]]:
+    """``tasks`` cut into the lists each worker runs at once.
+
+    Rows of a batchable group (:func:`_batch_group`, one scenario load decides) go in
+    batches of at most :data:`MAX_BATCH_ROWS`, and at most ``len(group) / workers`` so
+    every worker gets some; every other row is a batch of its own.
+    """
+    groups: dict[str, list[Task]] = {}
+    for task in tasks:
+        groups.setdefault(_batch_group(task), []).append(task)
+    out: list[list[Task]] = []
+    for group in groups.values():
+        if len(group) == 1 or not _batchable(group[0]):
+            out.extend([t] for t in group)
+            continue
+        size = max(1, min(MAX_BATCH_ROWS, math.ceil(len(group) / max(1, workers))))
+        out.extend(group[i:i + size] for i in range(0, len(group), size))
+    return out
 
 
 class Executor(Protocol):
@@ -104,11 +192,21 @@ class Executor(Protocol):
 
 
 class InProcessExecutor:
-    """Runs every task in this process, one after another (``--workers 1``)."""
+    """Runs every task in this process, one batch after another (``--workers 1``).
+
+    ``batch=False`` runs each row alone (the results are the same; for comparisons).
+    """
+
+    def __init__(self, batch: bool = True) -> None:
+        self.batch = batch
 
     def outcomes(self, tasks: list[Task]) -> Iterator[Outcome]:
-        for task in tasks:
-            yield run_task(task)
+        if not self.batch:
+            for task in tasks:
+                yield run_task(task)
+            return
+        for batch in batch_tasks(tasks, 1):
+            yield from run_batch_task(batch)
 
     def close(self) -> None:
         pass
@@ -120,10 +218,15 @@ def _quiet_worker() -> None:
 
 
 class PoolExecutor:
-    """Local worker processes (``--workers N``), started fresh (spawn) for each sweep."""
+    """Local worker processes (``--workers N``), started fresh (spawn) for each sweep.
 
-    def __init__(self, workers: int) -> None:
+    Batches run in the workers with one kernel thread each; ``batch=False`` sends every
+    row alone.
+    """
+
+    def __init__(self, workers: int, batch: bool = True) -> None:
         self.workers = workers
+        self.batch = batch
         self._pool: Any = None
 
     def outcomes(self, tasks: list[Task]) -> Iterator[Outcome]:
@@ -134,10 +237,12 @@ class PoolExecutor:
         # spawn: workers do not inherit this process' threads, locks or signal handlers
         self._pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context(
             "spawn"), initializer=_quiet_worker)
-        futures = [self._pool.submit(run_task, t) for t in tasks]
+        batches = batch_tasks(tasks, self.workers) if self.batch else [[t] for t in tasks]
+        work = partial(run_batch_task, threads=1)
+        futures = [self._pool.submit(work, b) for b in batches]
         try:
             for future in as_completed(futures):
-                yield future.result()
+                yield from future.result()
         except BrokenProcessPool:
             raise SweepAborted("a worker process died (killed, or out of memory); finished "
                                "rows are kept, --resume runs the rest") from None
@@ -164,8 +269,9 @@ class DaskExecutor:
     they need no shared files.
     """
 
-    def __init__(self, address: str) -> None:
+    def __init__(self, address: str, batch: bool = True) -> None:
         self.address = address
+        self.batch = batch
         self._client: Any = None
         self._futures: list[Any] = []
         try:
@@ -203,20 +309,25 @@ class DaskExecutor:
         except (OSError, TimeoutError, ValueError) as err:
             raise ScenarioError(f"--scheduler {self.address}: cannot connect "
                                 f"({_one_line(err)})") from None
-        self._futures = self._client.map(run_task, tasks, pure=False)
-        by_key = {f.key: t for f, t in zip(self._futures, tasks, strict=True)}
+        workers = max(1, len(self._client.scheduler_info().get("workers", {})))
+        batches = batch_tasks(tasks, workers) if self.batch else [[t] for t in tasks]
+        # threads=1: a worker may run several tasks at once, on its own threads
+        self._futures = self._client.map(partial(run_batch_task, threads=1), batches,
+                                         pure=False)
+        by_key = {f.key: b for f, b in zip(self._futures, batches, strict=True)}
         for future in as_completed(self._futures, loop=self._client.loop):
             try:
-                outcome = future.result()
+                outcomes = future.result()
             except Exception as err:
                 if type(err).__name__ == "KilledWorker":
-                    # This row's run killed every worker that tried it: record it, go on.
-                    yield Outcome(by_key[future.key].index, "failed", _one_line(err))
+                    # This batch killed every worker that tried it: record it, go on.
+                    for task in by_key[future.key]:
+                        yield Outcome(task.index, "failed", _one_line(err))
                     continue
                 raise SweepAborted(f"the Dask cluster failed a task ({_one_line(err)}); "
                                    "finished rows are kept, --resume runs the rest") from None
             future.release()
-            yield outcome
+            yield from outcomes
 
     def close(self) -> None:
         client, self._client = self._client, None
@@ -237,14 +348,18 @@ def default_workers() -> int:
         return os.cpu_count() or 1
 
 
-def make_executor(workers: int | None = None, scheduler: str | None = None) -> Executor:
-    """The executor the command line asks for: Dask, a process pool, or this process."""
+def make_executor(workers: int | None = None, scheduler: str | None = None,
+                  batch: bool = True) -> Executor:
+    """The executor the command line asks for: Dask, a process pool, or this process.
+
+    ``batch=False`` runs every row alone instead of batching (the same results).
+    """
     if scheduler is not None:
         if workers is not None:
             raise ScenarioError("--workers and --scheduler: choose one (the cluster has its "
                                 "own workers)")
-        return DaskExecutor(scheduler)
+        return DaskExecutor(scheduler, batch)
     n = default_workers() if workers is None else workers
     if n < 1:
         raise ScenarioError(f"--workers {n}: expected a whole number >= 1")
-    return InProcessExecutor() if n == 1 else PoolExecutor(n)
+    return InProcessExecutor(batch) if n == 1 else PoolExecutor(n, batch)

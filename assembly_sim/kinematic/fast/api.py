@@ -115,6 +115,8 @@ def run_steps(
     record_steps, pose_steps : absolute steps (first_step..first_step+steps) at which to
         record the error metrics and the poses.
     threads : numba threads for this call (None: numba's default). Never changes bits.
+        1 runs the serial driver only (row by row for a batch): no parallel region and no
+        threading layer, so any number of Python threads may call it at once.
     wide_min : from this n up an unbatched run spreads each step over the threads.
     inplace : advance x, y and theta themselves (C-contiguous float64 arrays), which saves
         their copies (24 MB at 10^6 robots); the result's x, y, theta are then views of them.
@@ -164,6 +166,16 @@ def run_steps(
     sign = -1.0 if dispersion else 1.0
     common = (float(turn), float(saturation), low, sign, first_step, steps, rec_idx, pose_idx)
 
+    if threads == 1:
+        for b in range(batch):  # the same bits as run_batch's row b
+
+            def row(a: np.ndarray, b: int = b) -> np.ndarray:
+                return a[0] if a.shape[0] == 1 else a[b]
+
+            run_one(xs[b], ys[b], ths[b], row(eps_r), row(w), row(gx), row(gy), keys[b], al[b],
+                    *common, u[b], md[b], msd[b], lv[b], px[b], py[b], pth[b])
+        return _result(batched, [xs, ys, ths, u, md, msd, lv, px, py, pth], rec_step, pose_step)
+
     import numba
 
     before = numba.get_num_threads()
@@ -179,7 +191,11 @@ def run_steps(
                u[0], md[0], msd[0], lv[0], px[0], py[0], pth[0])
     finally:
         numba.set_num_threads(before)
-    out = [xs, ys, ths, u, md, msd, lv, px, py, pth]
+    return _result(batched, [xs, ys, ths, u, md, msd, lv, px, py, pth], rec_step, pose_step)
+
+
+def _result(batched: bool, out: list[np.ndarray], rec_step: np.ndarray,
+            pose_step: np.ndarray) -> FastRun:
     if not batched:
         out = [a[0] for a in out]
     xs, ys, ths, u, md, msd, lv, px, py, pth = out

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import platform
 import time
+from functools import cache
 from typing import Any
 
 import numpy as np
@@ -84,6 +85,7 @@ def summarize(scenario: Scenario, trace: Trace) -> dict[str, Any]:
     return summary
 
 
+@cache  # the metadata lookup costs ~2 ms: once per process, not per run
 def _version(module: str) -> str | None:
     from importlib import metadata
 

@@ -3,7 +3,7 @@
 Usage::
 
     .venv/bin/python tools/bench_physics_scale.py [--robots 10 30 100 300 1000] [--steps 50]
-        [--png docs/img/perf_physics.png] [--json]
+        [--sleep both|on|off] [--repeat R] [--png docs/img/perf_physics.png] [--json]
 
 For each robot count the bundled ``swarm_clearing`` scenario (120 diamonds in a 400 x 240
 box, the start grid keeps its area, so fewer robots stand further apart) runs headless
@@ -139,13 +139,18 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robots", type=int, nargs="+", default=[10, 30, 100, 300, 1000])
     parser.add_argument("--steps", type=int, default=50, help="control steps per run (50)")
+    parser.add_argument("--repeat", type=int, default=1, help="best of R runs per count (1)")
     parser.add_argument("--png", type=Path, help="write the scaling curve here")
     parser.add_argument("--sleep", choices=("both", "on", "off"), default="both",
                         help="as bundled (on), every body awake (off), or both (default)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     args = parser.parse_args(argv)
     modes = {"both": (True, False), "on": (True,), "off": (False,)}[args.sleep]
-    rows = [measure(n, args.steps, sleep) for sleep in modes for n in sorted(set(args.robots))]
+    rows = []
+    for sleep in modes:
+        for n in sorted(set(args.robots)):
+            runs = [measure(n, args.steps, sleep) for _ in range(max(1, args.repeat))]
+            rows.append(min(runs, key=lambda r: r["in_step_s"]))
     print(json.dumps(rows) if args.json else table(rows))
     if args.png is not None:
         plot(rows, args.png)

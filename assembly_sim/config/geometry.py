@@ -27,8 +27,10 @@ __all__ = ["DIAMOND", "WALL_RADIUS", "check_parts", "check_robot_starts", "part_
 DIAMOND: tuple[tuple[float, float], ...] = (
     (-5.0, 0.0), (0.0, -5.0 / math.sqrt(3.0)), (5.0, 0.0), (0.0, 5.0 / math.sqrt(3.0)),
 )
-#: Radius of the wall segments [length]; a wall is 2 WALL_RADIUS thick.
-WALL_RADIUS = 1.0
+#: Radius of the wall segments [length]; a wall is 2 WALL_RADIUS thick. Thick walls cost
+#: nothing (only their inner faces are ever touched) and keep a fast robot from tunnelling:
+#: a body is pushed back out only while its centre has not crossed the wall's centre line.
+WALL_RADIUS = 5.0
 #: Overlaps smaller than this [length] count as touching (rounding of the poses).
 _TOUCH = 1e-9
 

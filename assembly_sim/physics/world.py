@@ -34,6 +34,7 @@ import pymunk
 import pymunk.batch as batch
 from pymunk._chipmunk_cffi import ffi, lib
 
+from ..config.geometry import DIAMOND, WALL_RADIUS
 from ..config.scenario import THESIS_BOX, THESIS_PARTS, Physics
 
 __all__ = ["AssemblyLayout", "AssemblyWorld", "PhysicsParams", "thesis_eps"]
@@ -151,12 +152,7 @@ class AssemblyLayout:
     """
 
     box: tuple[float, float, float, float] = THESIS_BOX
-    diamond: tuple[tuple[float, float], ...] = (
-        (-5.0, 0.0),
-        (0.0, -5.0 / _SQRT3),
-        (5.0, 0.0),
-        (0.0, 5.0 / _SQRT3),
-    )
+    diamond: tuple[tuple[float, float], ...] = DIAMOND
     part_starts: tuple[tuple[float, float, float], ...] = THESIS_PARTS
     robot_starts: tuple[tuple[float, float, float], ...] = tuple(
         (-6.0 + 2.0 * i, 3.0, 0.0) for i in range(6)
@@ -234,7 +230,7 @@ class AssemblyWorld:
     def _add_walls(self) -> None:
         """Four frictionless segments whose inner faces are the box edges."""
         x0, y0, x1, y1 = self.layout.box
-        r = 1.0
+        r = WALL_RADIUS
         corners = [(x0 - r, y0 - r), (x1 + r, y0 - r), (x1 + r, y1 + r), (x0 - r, y1 + r)]
         static = self.space.static_body
         for a, b in zip(corners, corners[1:] + corners[:1], strict=True):

@@ -222,11 +222,12 @@ class PhysicsPlant:
             inertia = world.robot_moment
             nominal = turn_impulse(float(command.angle), p.friction, inertia)  # type: ignore[union-attr]
         elif isinstance(command, Translate):
-            distance = np.asarray(command.distance, dtype=float)
-            if distance.ndim != 0:
-                raise ValueError(
-                    "the physics plant runs one ensemble: Translate.distance must be a scalar"
-                )
+            distance = command.distance
+            if type(distance) is not float:  # numpy scalars and arrays: one ensemble only
+                distance = np.asarray(distance, dtype=float)
+                if distance.ndim != 0:
+                    raise ValueError("the physics plant runs one ensemble: "
+                                     "Translate.distance must be a scalar")
             inertia = world.robot_mass
             nominal = translate_impulse(float(distance), p.translate_gain, p.friction, inertia)
         else:
@@ -236,13 +237,14 @@ class PhysicsPlant:
         if key in self._solved:  # noise free: the same command gives the same speeds
             values = self._solved[key]
         elif self._floats:  # a few robots: Python floats, the same bits as the numpy path
-            values = [e * nominal for e in self._eps]
             if p.impulse_noise > 0:
                 assert self.rng is not None
                 noise = p.impulse_noise
                 z = self.rng.standard_normal(self.eps.shape).tolist()
-                values = [j * (1.0 + noise * g) for j, g in zip(values, z, strict=True)]
-            values = [j / inertia for j in values]
+                values = [e * nominal * (1.0 + noise * g) / inertia
+                          for e, g in zip(self._eps, z, strict=True)]
+            else:
+                values = [e * nominal / inertia for e in self._eps]
             if p.impulse_solve != "none":
                 values = _solved_floats(values, loss, p.impulse_solve)
         else:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 
@@ -46,15 +47,74 @@ def _sample_polylines(polylines: list[np.ndarray], n: int) -> np.ndarray:
     return out
 
 
+#: Where outlines are kept between processes (as numba keeps its JIT cache): next to
+#: this module; a read-only install just computes them each time.
+OUTLINE_CACHE = Path(__file__).resolve().parent / "__pycache__" / "outlines"
+
+
+def _outline_key(text: str) -> str | None:
+    """The cache file name of ``text``'s outline: a hash of the text, matplotlib's version
+    and its font file's size and time (found without importing matplotlib), or None."""
+    import hashlib
+    import importlib.util
+    from importlib import metadata
+
+    try:
+        spec = importlib.util.find_spec("matplotlib")
+        if spec is None or not spec.submodule_search_locations:
+            return None
+        font = (Path(spec.submodule_search_locations[0]) / "mpl-data" / "fonts" / "ttf"
+                / "DejaVuSans-Bold.ttf").stat()
+        version = metadata.version("matplotlib")
+    except (OSError, ValueError, metadata.PackageNotFoundError):
+        return None
+    ident = repr((text, version, font.st_size, font.st_mtime_ns, 1))
+    return hashlib.sha256(ident.encode()).hexdigest()[:32] + ".npz"
+
+
+def _cached_outline(name: str) -> tuple[np.ndarray, ...] | None:
+    try:
+        with np.load(OUTLINE_CACHE / name, allow_pickle=False) as data:
+            return tuple(data[f"p{i}"] for i in range(len(data.files)))
+    except Exception:  # noqa: BLE001 - absent, partial or foreign: compute it again
+        return None
+
+
+def _keep_outline(name: str, polygons: tuple[np.ndarray, ...]) -> None:
+    import os
+    import tempfile
+
+    try:
+        OUTLINE_CACHE.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=OUTLINE_CACHE, suffix=".tmp")
+        with os.fdopen(fd, "wb") as fh:
+            np.savez(fh, **{f"p{i}": p for i, p in enumerate(polygons)})
+        os.replace(tmp, OUTLINE_CACHE / name)  # whole or not at all, for other processes
+    except OSError:
+        pass  # a read-only install: no cache
+
+
 @lru_cache(maxsize=32)
 def word_outline(text: str) -> tuple[np.ndarray, ...]:
     """The glyph outlines of ``text`` as closed polylines, 1 unit wide, centred at 0.
 
     matplotlib's bundled DejaVu Sans Bold supplies the glyphs, so every machine gets
-    the same points (the thesis does not print its own word coordinates).
+    the same points (the thesis does not print its own word coordinates). They are kept
+    on disk (:data:`OUTLINE_CACHE`, keyed by matplotlib's version and font file), so a
+    run of a word formation does not import matplotlib (~0.2 s) after the first.
     """
-    from pathlib import Path
+    name = _outline_key(text)
+    cached = _cached_outline(name) if name is not None else None
+    if cached is not None:
+        return cached
+    polygons = _font_outline(text)
+    if name is not None:
+        _keep_outline(name, polygons)
+    return polygons
 
+
+def _font_outline(text: str) -> tuple[np.ndarray, ...]:
+    """``word_outline`` computed from the font with matplotlib's TextPath."""
     import matplotlib
     from matplotlib.font_manager import FontProperties
     from matplotlib.textpath import TextPath

@@ -25,3 +25,32 @@ def test_simple_shapes():
     assert np.all(np.isclose(np.abs(b).max(axis=1), 1.0))
     g = f.grid(9, (0, 0), 3.0, 3.0)
     assert len(np.unique(g.round(9), axis=0)) == 9
+
+
+def test_word_outlines_are_kept_on_disk_bit_for_bit(tmp_path, monkeypatch):
+    import subprocess
+    import sys
+
+    monkeypatch.setattr(f, "OUTLINE_CACHE", tmp_path / "outlines")
+    computed = f._font_outline("RMS LAB")
+    f.word_outline.cache_clear()
+    first = f.word_outline("RMS LAB")  # computes, then keeps it
+    assert len(list((tmp_path / "outlines").glob("*.npz"))) == 1
+    f.word_outline.cache_clear()
+    again = f.word_outline("RMS LAB")  # read back
+    for got in (first, again):
+        assert len(got) == len(computed)
+        assert all(np.array_equal(a, b) for a, b in zip(got, computed, strict=True))
+    (cached,) = (tmp_path / "outlines").glob("*.npz")
+    cached.write_bytes(b"not an npz")  # a damaged file is computed again
+    f.word_outline.cache_clear()
+    assert all(np.array_equal(a, b) for a, b in
+               zip(f.word_outline("RMS LAB"), computed, strict=True))
+    f.word_outline.cache_clear()
+    # with the package's own cache warm, a word formation does not import matplotlib
+    code = ("import sys\nfrom assembly_sim.goals.formations import word\n"
+            "word('ROBOTICS', 10, (0, 0), 1)\nprint('matplotlib' in sys.modules)")
+    subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)
+    warm = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
+                          text=True)
+    assert warm.stdout.strip() == "False"

@@ -14,8 +14,11 @@ from assembly_sim.config.scenario import load
 from .conftest import ROOT, SCENARIOS
 
 GOLDENS = ROOT / "tests" / "goldens"
+#: Chaotic at scale (a last-bit change moves single diamonds ~100 units); its effect is
+#: checked in tests/physics/test_swarm.py instead of by final poses.
+NO_GOLDEN = {"swarm_clearing"}
 PHYSICS = [SCENARIOS / f"{name}.toml" for name, _ in bundled_names()
-           if load(name).engine == "physics"]
+           if load(name).engine == "physics" and name not in NO_GOLDEN]
 
 
 def test_there_are_physics_scenarios_to_check():

@@ -24,9 +24,10 @@ import signal
 import stat
 import struct
 import tempfile
+import threading
 import zipfile
 import zlib
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -59,6 +60,44 @@ def shareable(path: Path) -> None:
     mask = os.umask(0)
     os.umask(mask)
     os.chmod(path, (0o777 if Path(path).is_dir() else 0o666) & ~mask)
+
+
+@contextmanager
+def held_signals() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM back for the block; they take effect right after it.
+
+    For the few steps that must not be cut in two: creating a temporary *and* recording
+    it for removal, renaming a set into place, or a library write (``np.savez``) that
+    leaves an unusable object behind when an exception interrupts it. A signal that
+    arrives meanwhile is recorded by a stand-in handler and, after the block, passed to
+    the handler that was in place (the CLI's raises :class:`KeyboardInterrupt`). Blocking
+    the signal with ``pthread_sigmask`` would not do: it masks one thread, and the kernel
+    then hands the signal to another (numpy's BLAS threads). Outside the main thread,
+    where Python runs no signal handlers, the block runs as is.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    pending: list[int] = []
+
+    def defer(signum: int, frame: Any) -> None:
+        pending.append(signum)
+
+    previous: dict[int, Any] = {}
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        if signal.getsignal(signum) is not signal.SIG_IGN:
+            previous[signum] = signal.signal(signum, defer)
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+        if pending:
+            signum, handler = pending[0], previous[pending[0]]
+            if callable(handler):
+                handler(signum, None)
+            elif handler in (signal.SIG_DFL, None):  # the default action (terminate)
+                os.kill(os.getpid(), signum)
 
 
 def _cannot_write(target: Path, err: OSError) -> RunError:
@@ -186,13 +225,14 @@ class Outputs:
             missing.append(probe)
             probe = probe.parent
         for folder in reversed(missing):
-            try:
-                folder.mkdir()
-            except FileExistsError:
-                continue
-            except OSError as err:
-                raise _cannot_write(target, err) from None
-            self._made.append(folder)
+            with held_signals():  # made and recorded (for removal) as one step
+                try:
+                    folder.mkdir()
+                except FileExistsError:
+                    continue
+                except OSError as err:
+                    raise _cannot_write(target, err) from None
+                self._made.append(folder)
 
     def file(self, target: str | Path, suffix: str = "") -> Path:
         """A new empty temporary file that becomes ``target`` on commit.
@@ -202,24 +242,27 @@ class Outputs:
         """
         target = Path(target)
         self._parent(target)
-        try:
-            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part" + suffix,
-                                       dir=target.parent)
-        except OSError as err:
-            raise _cannot_write(target, err) from None
-        os.close(fd)
-        self._staged.append((Path(tmp), target, False))
+        with held_signals():  # made and recorded (for removal) as one step
+            try:
+                fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part" + suffix,
+                                           dir=target.parent)
+            except OSError as err:
+                raise _cannot_write(target, err) from None
+            os.close(fd)
+            self._staged.append((Path(tmp), target, False))
         return Path(tmp)
 
     def folder(self, target: str | Path) -> Path:
         """A new empty temporary folder that becomes ``target`` (absent or empty) on commit."""
         target = Path(target)
         self._parent(target)
-        try:
-            tmp = tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".part", dir=target.parent)
-        except OSError as err:
-            raise _cannot_write(target, err) from None
-        self._staged.append((Path(tmp), target, True))
+        with held_signals():
+            try:
+                tmp = tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".part",
+                                       dir=target.parent)
+            except OSError as err:
+                raise _cannot_write(target, err) from None
+            self._staged.append((Path(tmp), target, True))
         return Path(tmp)
 
     def scratch(self, near: str | Path) -> Path:
@@ -229,12 +272,13 @@ class Outputs:
         """
         near = Path(near)
         self._parent(near)
-        try:
-            tmp = Path(tempfile.mkdtemp(prefix=f".{near.name}.", suffix=".part",
-                                        dir=near.parent))
-        except OSError as err:
-            raise _cannot_write(near, err) from None
-        self._scratch.append(tmp)
+        with held_signals():
+            try:
+                tmp = Path(tempfile.mkdtemp(prefix=f".{near.name}.", suffix=".part",
+                                            dir=near.parent))
+            except OSError as err:
+                raise _cannot_write(near, err) from None
+            self._scratch.append(tmp)
         return tmp
 
     def adopt(self, written: str | Path, target: str | Path) -> None:
@@ -254,12 +298,7 @@ class Outputs:
 
     def commit(self) -> list[Path]:
         """Rename every staged temporary onto its target; returns the targets."""
-        signals = {signal.SIGINT, signal.SIGTERM}
-        try:
-            old = signal.pthread_sigmask(signal.SIG_BLOCK, signals)
-        except (ValueError, OSError):  # not available: commit anyway
-            old = None
-        try:
+        with held_signals():  # a signal never splits the set
             for tmp, target, is_folder in self._staged:
                 try:
                     shareable(tmp)
@@ -271,9 +310,6 @@ class Outputs:
                 self.committed.append(target)
             self._staged = []
             self._made = []
-        finally:
-            if old is not None:
-                signal.pthread_sigmask(signal.SIG_SETMASK, old)
         return self.committed
 
     def discard(self) -> None:
@@ -366,7 +402,10 @@ def write_result(result: Result, out_dir: str | Path, outputs: Outputs | None = 
             with open(history_tmp, "wb") as fh:
                 # Values typed Any: numpy's stub lets ``**`` also fill its ``allow_pickle``.
                 big = sum(a.nbytes for a in arrays.values()) > COMPRESS_MAX_BYTES
-                (np.savez if big else np.savez_compressed)(fh, **arrays)
+                # numpy's zip writer cannot be abandoned half-way (a later close raises
+                # ValueError over the interrupt): the signal waits for the write
+                with held_signals():
+                    (np.savez if big else np.savez_compressed)(fh, **arrays)
         except OSError as err:
             raise _cannot_write(out / "history.npz", err) from None
         if own:

@@ -16,10 +16,12 @@ as the runner would. Printed, each baseline and fast time taken in this run:
   each in a fresh process, and the peak RSS of a process running 10^6 robots x 10 steps.
 
 With ``--scaling``, also the time per control step against n (10^2 .. 10^6) for the
-baseline, the fast path and its floor. Usage (until the fast path is integrated, put the
-prototype's folder on PYTHONPATH)::
+baseline, the fast path and its floor, drawn into ``--png`` (docs/img/perf_kinematic.png).
+The whole ``assembly-sim run`` process at 10^6 robots is ``tools/bench_kinematic_large.py``.
+Usage::
 
     python tools/bench_kinematic_fast.py [--batch-steps 10000] [--skip-jit] [--scaling]
+        [--png docs/img/perf_kinematic.png]
 """
 
 from __future__ import annotations
@@ -41,11 +43,9 @@ HALF_PI = math.pi / 2
 
 
 def fast_module():
-    """The fast path: the integrated package if present, else the prototype on sys.path."""
-    try:
-        from assembly_sim.kinematic import fast  # type: ignore[attr-defined]
-    except ImportError:
-        import fastkin as fast  # type: ignore[import-not-found, no-redef]
+    """The fast path: ``assembly_sim.kinematic.fast``."""
+    from assembly_sim.kinematic import fast
+
     return fast
 
 
@@ -178,7 +178,10 @@ def scaling_row(fast, floor, n, threads):
     return base, one, many, floor_step
 
 
-def case_scaling(fast):
+SIZES = (100, 1_000, 10_000, 100_000, 1_000_000)
+
+
+def case_scaling(fast, png=None):
     """Time per control step against n: baseline, fast (1 and all threads), the floor."""
     import numba
 
@@ -186,9 +189,36 @@ def case_scaling(fast):
     threads = numba.config.NUMBA_NUM_THREADS
     print(f"  {'n':>9}{'baseline':>12}{'fast 1 thr':>12}{f'fast {threads} thr':>12}"
           f"{'floor':>12}   (us per control step; floor: draws + trig, 1 thread)")
-    for n in (100, 1_000, 10_000, 100_000, 1_000_000):
+    rows = []
+    for n in SIZES:
         times = scaling_row(fast, floor, n, threads)
+        rows.append(times)
         print(f"  {n:>9,}" + "".join(f"{t * 1e6:>12.2f}" for t in times))
+    if png:
+        plot_scaling(np.array(rows), threads, png)
+        print(f"  wrote {png}")
+
+
+def plot_scaling(rows, threads, png):
+    """Log-log time per control step against n, with the floor, into ``png``."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(6.4, 4.2), dpi=110, layout="constrained")
+    ax = fig.add_subplot()
+    n = np.array(SIZES)
+    styles = (("baseline: plain numpy ApplyControlLaw", "C3", "o-"),
+              ("fast path, 1 thread", "C0", "s-"),
+              (f"fast path, {threads} threads", "C2", "^-"),
+              ("floor: the fast path's draws + trig alone", "0.4", "k--"))
+    for column, (label, color, style) in enumerate(styles):
+        ax.loglog(n, rows[:, column] * 1e6, style, color=color, label=label, ms=4)
+    ax.set_xlabel("robots n")
+    ax.set_ylabel("time per control step [us]")
+    ax.set_title(f"kinematic engine, noisy (alphas {ALPHA:g}), marginal time per step",
+                 fontsize=10)
+    ax.grid(True, which="major", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.savefig(png)
 
 
 def case_batch(fast, runs, steps):
@@ -283,6 +313,7 @@ def main() -> None:
     ap.add_argument("--batch-steps", type=int, default=10_000)
     ap.add_argument("--skip-jit", action="store_true", help="no cold/warm/RSS subprocesses")
     ap.add_argument("--scaling", action="store_true", help="also time per step vs n (~1 min)")
+    ap.add_argument("--png", default=None, help="with --scaling: draw it into this PNG")
     args = ap.parse_args()
     import numba
 
@@ -298,7 +329,7 @@ def main() -> None:
     except ValueError:  # no parallel region ran (one thread)
         pass
     if args.scaling:
-        case_scaling(fast)
+        case_scaling(fast, args.png)
     if not args.skip_jit:
         case_jit()
 

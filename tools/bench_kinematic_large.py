@@ -92,15 +92,14 @@ def main() -> None:
         runs = [whole_process(n, steps, Path(tmp)) for _ in range(args.repeats)]
     wall, peak, inside, size = min(runs)
     print(f"{n:,} robots x {steps} noisy steps (alphas {ALPHA:g}), {os.cpu_count()} CPUs")
-    print(f"  baseline, plain numpy, {steps} steps alone:          {best:8.2f} s")
-    print(f"  whole `assembly-sim run ... --out` process (warm):   {wall:8.2f} s   "
+    w = 50
+    print(f"  {f'baseline, plain numpy, {steps} steps alone':<{w}}{best:8.2f} s")
+    print(f"  {'whole assembly-sim run --out process (warm)':<{w}}{wall:8.2f} s   "
           f"{best / wall:.2f}x the baseline's speed (target 6: >= 1)")
-    print(f"    of which run() itself (summary wall_seconds):     {inside:8.2f} s")
-    print(f"    first process (warming the numba cache if empty): {first[0]:8.2f} s")
-    print(f"  peak RSS of that process:                           {peak:8.0f} MB  "
-          f"(target 5: < 400 MB)")
-    print(f"  summary.json:                                       {size / 1024:8.1f} KiB")
-
+    print(f"  {'  of which run() (summary wall_seconds)':<{w}}{inside:8.2f} s")
+    print(f"  {'  first process (warms an empty numba cache)':<{w}}{first[0]:8.2f} s")
+    print(f"  {'peak RSS of that process':<{w}}{peak:8.0f} MB  (target 5: < 400 MB)")
+    print(f"  {'summary.json':<{w}}{size / 1024:8.1f} KiB")
 
 if __name__ == "__main__":
     main()

@@ -325,7 +325,7 @@ SWEEP_PLOT = "sweep.png"
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
-    from ..storage import read_history, read_summary
+    from ..storage import check_target, read_history, read_summary
     from .plot import plot_run, plot_runs, save_figure
 
     for run_dir in args.run_dirs:
@@ -339,6 +339,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path(args.run_dirs[0]) / PLOT_NAMES[args.kind]
     if out.suffix.lower() != ".png":
         raise ScenarioError(f"--out {out}: plots are PNG; use a name ending in .png")
+    check_target(out, "--out")  # before reading and drawing anything
     robots = _robot_list(args.robots) if args.robots else None
     if robots is not None and args.kind != "trajectories":
         raise ScenarioError("--robots applies to --kind trajectories")
@@ -366,6 +367,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
 def _plot_sweep(args: argparse.Namespace, sweeps: list[str]) -> int:
     """``plot DIR`` on a sweep's --out: the metric against each grid key (sweep.plot)."""
+    from ..storage import check_target
     from ..sweep import plot_sweep
 
     if len(args.run_dirs) > 1:
@@ -377,6 +379,7 @@ def _plot_sweep(args: argparse.Namespace, sweeps: list[str]) -> int:
     out = Path(args.out) if args.out else Path(sweeps[0]) / SWEEP_PLOT
     if out.suffix.lower() != ".png":
         raise ScenarioError(f"--out {out}: plots are PNG; use a name ending in .png")
+    check_target(out, "--out")  # before reading and drawing anything
     path = plot_sweep(sweeps[0], out, args.metric)
     if not args.quiet:
         print(f"wrote {path}")

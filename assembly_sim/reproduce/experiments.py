@@ -190,7 +190,7 @@ def _tasks(exps: list[Experiment]) -> tuple[list[Task], dict[int, dict[str, Any]
     """
     from ..config.bundled import read_scenario_text
 
-    texts: dict[str, tuple[str, str] | str] = {}
+    texts: dict[str, tuple[str, str]] = {}
     tasks, rows = [], {}
     for index, exp in enumerate(exps):
         overrides = tuple(exp.overrides.items())
@@ -202,7 +202,7 @@ def _tasks(exps: list[Experiment]) -> tuple[list[Task], dict[int, dict[str, Any]
         try:
             if exp.scenario not in texts:
                 texts[exp.scenario] = read_scenario_text(exp.scenario)
-            text, source = texts[exp.scenario]  # type: ignore[misc]
+            text, source = texts[exp.scenario]
             seed = exp.seed if exp.seed is not None else load_scenario(text, source,
                                                                        overrides).seed
         except Exception as err:  # the same one line a failed sweep row gets

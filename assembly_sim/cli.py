@@ -25,7 +25,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, NoReturn
 
-from .core.errors import RunError, ScenarioError
+from .core.errors import Interrupted, RunError, ScenarioError
 
 __all__ = ["main"]
 
@@ -222,14 +222,6 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_validate_command(sub)
     return parser
-
-
-class Interrupted(KeyboardInterrupt):
-    """SIGINT or SIGTERM, raised where the program is; ``signum`` says which."""
-
-    def __init__(self, signum: int) -> None:
-        super().__init__(signal.Signals(signum).name)
-        self.signum = signum
 
 
 @contextmanager

@@ -2,7 +2,8 @@
 
 ``add_sweep_command(subparsers)`` registers it on the main CLI; ``python -m
 assembly_sim.sweep ...`` runs the same command on its own. Exit codes: 0 every row ran,
-2 bad input (one line), 3 a run failed or the executor broke, 130 interrupted.
+2 bad input (one line), 3 a run failed or the executor broke, 130 / 143 interrupted by
+SIGINT / SIGTERM.
 """
 
 from __future__ import annotations
@@ -86,11 +87,12 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     try:
         report = run_sweep(sweep, args.out, executor, resume=args.resume,
                            keep_runs=args.keep_runs or file_keeps, progress=not args.quiet)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as err:
         kept = len(read_rows(Path(args.out)))
         print(f"assembly-sim: sweep interrupted; {kept} of {total} rows kept in {args.out}; "
               "--resume runs the rest", file=sys.stderr)
-        return 130
+        # 130 for SIGINT (Ctrl-C), 143 for SIGTERM (the CLI raises it with its number)
+        return 128 + getattr(err, "signum", 2)
     except SweepAborted as err:
         print(f"assembly-sim: error: {err}", file=sys.stderr)
         return 3

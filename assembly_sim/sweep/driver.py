@@ -50,9 +50,15 @@ class SweepReport:
 
 @contextmanager
 def _sigterm_as_interrupt() -> Iterator[None]:
-    """SIGTERM raises KeyboardInterrupt like Ctrl-C, so both keep the finished rows."""
+    """SIGTERM raises KeyboardInterrupt like Ctrl-C, so both keep the finished rows.
+
+    It is an :class:`~assembly_sim.core.errors.Interrupted` that knows its signal, so
+    the command exits 143 for SIGTERM and 130 for SIGINT.
+    """
+    from ..core.errors import Interrupted
+
     def handler(signum: int, frame: Any) -> None:
-        raise KeyboardInterrupt
+        raise Interrupted(signum)
 
     try:
         previous = signal.signal(signal.SIGTERM, handler)

@@ -158,7 +158,7 @@ def test_sigterm_mid_sweep_keeps_finished_rows_and_resume_finishes_it(tmp_path):
     finally:
         if proc.poll() is None:
             proc.kill()
-    assert proc.returncode == 130, err
+    assert proc.returncode == 143, err  # 128 + SIGTERM, as the README contract says
     kept = len(list((out / "rows").glob("*.json")))
     assert 3 <= kept < 16, "the sweep was not cut mid-way"
     assert f"sweep interrupted; {kept} of 16 rows kept" in err

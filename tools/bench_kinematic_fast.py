@@ -209,7 +209,7 @@ def plot_scaling(rows, threads, png):
     styles = (("baseline: plain numpy ApplyControlLaw", "C3", "o-"),
               ("fast path, 1 thread", "C0", "s-"),
               (f"fast path, {threads} threads", "C2", "^-"),
-              ("floor: the fast path's draws + trig alone", "0.4", "k--"))
+              ("floor: the fast path's draws + trig alone", "0.4", "--"))
     for column, (label, color, style) in enumerate(styles):
         ax.loglog(n, rows[:, column] * 1e6, style, color=color, label=label, ms=4)
     ax.set_xlabel("robots n")

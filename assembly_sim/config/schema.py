@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import functools
 import math
 import types
 import typing
@@ -206,9 +207,16 @@ def _range(meta: typing.Mapping[str, Any]) -> str:
     return " and ".join(parts)
 
 
+@functools.cache
+def _hints(cls: type) -> dict[str, Any]:
+    """``get_type_hints(cls)``, once per class: it evaluates every annotation string each
+    time (~5 ms a scenario, half the load time of a sweep row). Read, never modified."""
+    return get_type_hints(cls)
+
+
 def parse(cls: type, table: dict[str, Any], source: str, prefix: str = "") -> Any:
     """Build dataclass ``cls`` from a TOML table, raising :class:`ScenarioError`."""
-    hints = get_type_hints(cls)
+    hints = _hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls)}
     for key in table:
         if key not in fields:
@@ -263,7 +271,7 @@ def _section_hint(hint: Any) -> type | None:
 def dotted_keys(cls: type, prefix: str = "") -> list[str]:
     """Every leaf key of ``cls`` as a dotted name, e.g. ``robots.count``."""
     keys = []
-    for name, hint in get_type_hints(cls).items():
+    for name, hint in _hints(cls).items():
         full = f"{prefix}.{name}" if prefix else name
         section = _section_hint(hint)
         keys.extend(dotted_keys(section, full) if section else [full])
@@ -277,7 +285,7 @@ def value_type_of(cls: type, dotted: str) -> Any:
         section = _section_hint(hint)
         if section is None:
             raise KeyError(dotted)
-        hints = get_type_hints(section)
+        hints = _hints(section)
         if part not in hints:
             raise KeyError(dotted)
         hint = hints[part]

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -88,7 +89,9 @@ def _keep_outline(name: str, polygons: tuple[np.ndarray, ...]) -> None:
         OUTLINE_CACHE.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=OUTLINE_CACHE, suffix=".tmp")
         with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, **{f"p{i}": p for i, p in enumerate(polygons)})
+            # typed Any: numpy's stub lets ``**`` also fill its ``allow_pickle``
+            arrays: dict[str, Any] = {f"p{i}": p for i, p in enumerate(polygons)}
+            np.savez(fh, **arrays)
         os.replace(tmp, OUTLINE_CACHE / name)  # whole or not at all, for other processes
     except OSError:
         pass  # a read-only install: no cache

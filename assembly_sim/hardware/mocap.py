@@ -173,7 +173,6 @@ def _parse_natnet(data: bytes) -> MocapFrame:
         markers = r.count(f"rigid body {i}'s marker count")
         r.take(f"{3 * markers}f{markers}I{markers}f", f"rigid body {i}'s markers")
         r.take("f", f"rigid body {i}'s marker error")
-        _check_finite(f"NatNet frame rigid body {i}", id_, position, quaternion)
         bodies.append(Body(id_, position, quaternion))
     return MocapFrame(frame, tuple(bodies))
 
@@ -196,20 +195,16 @@ def _parse_relay(data: bytes) -> MocapFrame:
                 and 0 <= number <= _MAX_ID):
             raise MocapError(f"{at}: frame number {number} is not a whole number in "
                              f"0..{_MAX_ID}")
-        _check_finite(at, int(id_), (x, y, z), (qx, qy, qz, qw))
         bodies.append(Body(int(id_), (x, y, z), (qx, qy, qz, qw)))
         frame = int(number)
     return MocapFrame(frame, tuple(bodies))
 
 
+# Non-finite positions and quaternions are passed on: a body that is not tracked can look
+# like that, and the plant treats it so (per body), rather than losing the whole frame.
 #: largest rigid-body id and frame number a relay datagram's float32 holds exactly
 _MAX_ID = 2**24
 
-
-def _check_finite(at: str, id_: int, position: tuple, quaternion: tuple) -> None:
-    if not all(math.isfinite(v) for v in (*position, *quaternion)):
-        raise MocapError(f"{at}: rigid body {id_}'s position or orientation is not finite "
-                         "(NaN or infinity)")
 
 
 def parse_frame(data: bytes, fmt: str = "natnet") -> MocapFrame:

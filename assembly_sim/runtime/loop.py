@@ -46,7 +46,9 @@ MAX_COMMANDS_PER_STEP = 1000
 
 def sample_steps(steps: int, samples: int) -> np.ndarray:
     """At most ``samples`` control steps in 0..steps, first and last always included."""
-    return np.unique(np.linspace(0, steps, min(samples, steps + 1)).round().astype(int))
+    picked = np.linspace(0, steps, min(samples, steps + 1)).round().astype(int)
+    # sorted already: drop repeats without np.unique, whose numpy.ma import costs 8 ms
+    return picked[np.r_[True, np.diff(picked) != 0]]
 
 
 def record_plan(scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:

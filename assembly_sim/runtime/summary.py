@@ -9,6 +9,7 @@ to the history (``history.npz``) and the summary says where, e.g. ``"robots_fina
 from __future__ import annotations
 
 import platform
+import sys
 import time
 from functools import cache
 from typing import Any
@@ -87,6 +88,11 @@ def summarize(scenario: Scenario, trace: Trace) -> dict[str, Any]:
 
 @cache  # the metadata lookup costs ~2 ms: once per process, not per run
 def _version(module: str) -> str | None:
+    loaded = sys.modules.get(module)  # an imported module knows: no 8 ms metadata import
+    for attribute in ("__version__", "version"):  # pymunk has `version`
+        value = getattr(loaded, attribute, None)
+        if isinstance(value, str):
+            return value
     from importlib import metadata
 
     try:

@@ -252,8 +252,8 @@ def _signals_raise() -> Iterator[None]:
     try:
         yield
     finally:
-        for signum, old in previous.items():
-            signal.signal(signum, old)
+        for number, old in previous.items():
+            signal.signal(number, old)
 
 
 def _one_line(err: BaseException) -> str:

@@ -84,14 +84,14 @@ def held_signals() -> Iterator[None]:
         pending.append(signum)
 
     previous: dict[int, Any] = {}
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        if signal.getsignal(signum) is not signal.SIG_IGN:
-            previous[signum] = signal.signal(signum, defer)
+    for watched in (signal.SIGINT, signal.SIGTERM):
+        if signal.getsignal(watched) is not signal.SIG_IGN:
+            previous[watched] = signal.signal(watched, defer)
     try:
         yield
     finally:
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
+        for number, old in previous.items():
+            signal.signal(number, old)
         if pending:
             signum, handler = pending[0], previous[pending[0]]
             if callable(handler):
@@ -512,7 +512,7 @@ def read_summary(run_dir: str | Path) -> dict[str, Any]:
 
 
 # history keys and the axes they share: S pose samples, E error samples, n robots, ...
-_HISTORY_SHAPES: dict[str, tuple[str, ...]] = {
+_HISTORY_SHAPES: dict[str, tuple[str | int, ...]] = {
     "pose_step": ("S",), "pose_time": ("S",), "time": ("S",), "phase": ("S",),
     "x": ("S", "n"), "y": ("S", "n"), "theta": ("S", "n"), "goal_x": ("S", "n"),
     "goal_y": ("S", "n"), "eps_estimate": ("S", "n"), "parts": ("S", "k", 3),
@@ -572,9 +572,10 @@ def _check_history(path: Path, arrays: dict[str, np.ndarray]) -> None:
                                     f"match {sizes[dim][1]} ({sizes[dim][0]} along {dim})")
             sizes.setdefault(dim, (size, key))
     for key in _STEP_KEYS:
-        value = arrays.get(key)
-        if value is None:
+        found = arrays.get(key)
+        if found is None:
             continue
+        value = found
         if value.dtype.kind not in "iu":
             raise ScenarioError(f"{path}: {key} holds {value.dtype} values; expected whole "
                                 "step numbers")

@@ -4,8 +4,9 @@ Target 6: the whole ``assembly-sim run`` process for 10^6 robots x 10 noisy cont
 (all alphas 1e-3, ``--out`` written) takes no longer than the plain numpy baseline's 10
 steps alone (``bench_kinematic_fast.baseline``, timed in this run). Target 5: that
 process' peak RSS stays below 400 MB. Each process is fresh; the first one warms the
-numba cache (its time is printed apart). Peak RSS is the process' own VmHWM, read at exit
-(``ru_maxrss`` of a child also counts what it inherited from this large parent).
+numba cache (its time is printed apart); baseline and processes alternate, best of each.
+Peak RSS is the process' own VmHWM, read at exit (``ru_maxrss`` of a child also counts
+what it inherited from this large parent).
 
 Usage::
 
@@ -80,18 +81,19 @@ def main() -> None:
     n, steps = args.robots, args.steps
 
     sc = scene(n)
-    best = math.inf
-    for rep in range(2):
-        began = time.perf_counter()
-        baseline(*sc, steps, [ALPHA] * 4, np.random.default_rng(rep))
-        best = min(best, time.perf_counter() - began)
-    del sc
-
+    baseline(*sc, 1, [ALPHA] * 4, np.random.default_rng(0))
+    best, runs = math.inf, []
     with tempfile.TemporaryDirectory() as tmp:
         first = whole_process(n, steps, Path(tmp))
-        runs = [whole_process(n, steps, Path(tmp)) for _ in range(args.repeats)]
+        # interleaved, so that other load on the machine hits both alike
+        for rep in range(args.repeats):
+            began = time.perf_counter()
+            baseline(*sc, steps, [ALPHA] * 4, np.random.default_rng(rep))
+            best = min(best, time.perf_counter() - began)
+            runs.append(whole_process(n, steps, Path(tmp)))
     wall, peak, inside, size = min(runs)
-    print(f"{n:,} robots x {steps} noisy steps (alphas {ALPHA:g}), {os.cpu_count()} CPUs")
+    print(f"{n:,} robots x {steps} noisy steps (alphas {ALPHA:g}), {os.cpu_count()} CPUs, "
+          f"best of {args.repeats} each, interleaved")
     w = 50
     print(f"  {f'baseline, plain numpy, {steps} steps alone':<{w}}{best:8.2f} s")
     print(f"  {'whole assembly-sim run --out process (warm)':<{w}}{wall:8.2f} s   "

@@ -15,6 +15,7 @@ Every failure is one line on stderr; ``--debug`` adds the traceback.
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import signal
 import sys
@@ -174,7 +175,28 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
+#: Subcommands that live in their own modules, imported only when named (or for --help),
+#: so a plain ``run`` does not pay for the sweep, reproduce or hardware code.
+LAZY_COMMANDS: dict[str, tuple[str, str]] = {
+    "view": ("assembly_sim.render.view", "add_view_command"),
+    "reproduce": ("assembly_sim.reproduce.command", "add_reproduce_command"),
+    "hw": ("assembly_sim.hw_command", "add_hw_command"),
+    "sweep": ("assembly_sim.sweep.command", "add_sweep_command"),
+    "validate": ("assembly_sim.runtime.validate", "add_validate_command"),
+}
+_EAGER_COMMANDS = ("run", "check", "list", "render", "plot")
+
+
+def _named_command(argv: Sequence[str] | None) -> str | None:
+    """The subcommand ``argv`` names, if it is one whose parser alone will do."""
+    words = [a for a in (sys.argv[1:] if argv is None else argv) if not a.startswith("-")]
+    if not words or any(a in ("-h", "--help") for a in (argv or sys.argv[1:])):
+        return None
+    return words[0] if words[0] in LAZY_COMMANDS or words[0] in _EAGER_COMMANDS else None
+
+
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The CLI's parser; with ``only``, of the lazy subcommands just that one is added."""
     from .core.version import __version__
     from .render.commands import add_render_args, add_render_commands
 
@@ -207,20 +229,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("list", help="list the bundled scenarios")
     p.set_defaults(func=cmd_list)
     add_render_commands(sub)
-    from .render.view import add_view_command
-
-    add_view_command(sub)
-    from .reproduce.command import add_reproduce_command
-    from .sweep.command import add_sweep_command
-
-    add_reproduce_command(sub)
-    from .hw_command import add_hw_command
-
-    add_hw_command(sub)
-    add_sweep_command(sub)
-    from .runtime.validate import add_validate_command
-
-    add_validate_command(sub)
+    for name, (module, adder) in LAZY_COMMANDS.items():
+        if only is None or name == only:
+            getattr(importlib.import_module(module), adder)(sub)
     return parser
 
 
@@ -301,7 +312,7 @@ def _quiet_stdout() -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code (see the module docstring)."""
-    parser = build_parser()
+    parser = build_parser(_named_command(argv))
     args = parser.parse_args(argv)
     func: Callable[[argparse.Namespace], int] = args.func
     try:

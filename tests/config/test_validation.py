@@ -71,7 +71,7 @@ def test_a_single_robot_gets_the_nominal_eps():
 def test_bad_out_dir_fails_before_the_run(cli, tmp_path):
     (tmp_path / "file").write_text("")
     proc = cli("run", "thesis/obstacles", "--out", tmp_path / "file" / "x")
-    assert proc.returncode == 2 and "a parent of it is a file" in proc.stderr
+    assert proc.returncode == 2 and "is a file, not a directory" in proc.stderr
     assert "Traceback" not in proc.stderr
     proc = cli("run", "thesis/obstacles", "--out", "/proc/no/such")
     assert proc.returncode == 2 and "cannot create it" in proc.stderr

@@ -171,7 +171,7 @@ def test_slip_needs_emulation_and_a_missing_port_is_named():
 def test_cli_runs_the_emulated_box(tmp_path, capsys):
     assert main(["run", str(BOX), "--out", str(tmp_path / "r"), "--steps", "20"]) == 0
     assert (tmp_path / "r" / "summary.json").exists()
-    assert "segbot_box: 4 robots, 20 steps" in capsys.readouterr().out
+    assert "segbot_box: 4 robots, 20 control steps" in capsys.readouterr().out
 
 
 def test_hardware_package_does_not_import_pyserial():

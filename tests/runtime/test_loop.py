@@ -88,7 +88,7 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(cli, tmp_path):
     (tmp_path / "file").write_text("keep")
     proc = cli("run", "thesis/robotics_to_illinois", "--steps", "2", "--out",
                tmp_path / "file" / "sub")
-    assert proc.returncode == 2 and "a parent of it is a file" in proc.stderr
+    assert proc.returncode == 2 and "is a file, not a directory" in proc.stderr
     assert (tmp_path / "file").read_text() == "keep"
 
 

@@ -12,7 +12,7 @@ from .core.contracts import EpsilonBelief, GoalSource, Observation, Plant, Polic
 from .core.errors import RunError, ScenarioError
 from .core.results import Result
 from .core.version import __version__
-from .runtime.loop import Run, run
+from .runtime.loop import Run, run, run_many
 from .storage import write_result
 
 __all__ = [
@@ -34,6 +34,7 @@ __all__ = [
     "load",
     "loads",
     "run",
+    "run_many",
     "with_changes",
     "write_result",
 ]

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import csv
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -16,10 +17,22 @@ import numpy as np
 
 from . import registry
 
-__all__ = ["FORMAT", "Result", "Trace"]
+__all__ = ["FORMAT", "Result", "Trace", "per_robot"]
 
 #: The summary's format version; bumped whenever a key changes meaning (see CHANGELOG.md).
 FORMAT = "assembly_sim.run/2"
+
+
+def per_robot(summary: Mapping[str, Any], history: Mapping[str, Any], key: str) -> np.ndarray:
+    """``robots_final`` / ``goals_final`` / ``epsilon`` as an array, wherever it is stored.
+
+    Above 10^4 robots the summary only names the history arrays that hold it
+    (``{"in": "history.npz", "keys": [...]}``), so that it stays small.
+    """
+    value = summary.get(key, [])
+    if isinstance(value, Mapping):
+        return np.stack([np.asarray(history[k], dtype=float) for k in value["keys"]], axis=-1)
+    return np.asarray(value, dtype=float)
 
 
 @dataclass
@@ -94,11 +107,9 @@ class Result:
             value = self.history.get(key, error.get(alt or key))
             if value is not None:
                 out[key] = np.asarray(value, dtype=int if key == "error_step" else float)
-        out["final_poses"] = np.asarray(self.summary.get("robots_final", []),
-                                        dtype=float).reshape(-1, 3)
-        out["final_goals"] = np.asarray(self.summary.get("goals_final", []),
-                                        dtype=float).reshape(-1, 2)
-        out["epsilon"] = np.asarray(self.summary.get("epsilon", []), dtype=float)
+        out["final_poses"] = per_robot(self.summary, self.history, "robots_final").reshape(-1, 3)
+        out["final_goals"] = per_robot(self.summary, self.history, "goals_final").reshape(-1, 2)
+        out["epsilon"] = per_robot(self.summary, self.history, "epsilon").reshape(-1)
         parts = self.summary.get("parts_final") or []
         if len(parts):
             out["final_parts"] = np.asarray(parts, dtype=float).reshape(-1, 3)

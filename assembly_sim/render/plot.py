@@ -23,6 +23,7 @@ import numpy as np
 
 from ..core import registry
 from ..core.errors import ScenarioError
+from ..core.results import per_robot
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -178,12 +179,12 @@ def _world_patches(ax: Axes, summary: Mapping[str, Any], parts: np.ndarray | Non
 
 
 def _final(ax: Axes, summary: Mapping[str, Any], history: Mapping[str, Any]) -> None:
-    final = np.asarray(summary.get("robots_final", []), dtype=float).reshape(-1, 3)
+    final = per_robot(summary, history, "robots_final").reshape(-1, 3)
     if not len(final):
         x, y, _ = _poses(history)
         theta = np.asarray(history.get("theta", np.zeros_like(x)), float)
         final = np.column_stack([x[-1], y[-1], theta[-1]])
-    goals = np.asarray(summary.get("goals_final", []), dtype=float).reshape(-1, 2)
+    goals = per_robot(summary, history, "goals_final").reshape(-1, 2)
     parts = summary.get("parts_final") or None
     _world_patches(ax, summary, None if parts is None else np.asarray(parts, float))
     if len(goals):

@@ -1,0 +1,104 @@
+"""A plan as scenario data: ``[[goal.phases]]`` objects, and the same as TOML text.
+
+:func:`goal_phases` turns a :class:`planner.Plan` into the scenario's own goal phases
+(``config.goalspec``), so a planned run and a run of the written plan read the same
+segments. :func:`phases_toml` writes them as TOML, one commented ``[[goal.phases]]`` table
+per phase; the text depends only on the plan (fixed key order, numbers rounded to
+``timeline.DIGITS`` decimals and printed without exponents), so the same scenario gives
+the same bytes.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..config.goalspec import ArcSpec, GoalPhase, GoalSegment
+from .planner import Plan
+from .timeline import DIGITS, ArcMove, Hold, PathMove
+
+__all__ = ["goal_phases", "number", "phases_toml"]
+
+
+def _r(value: float) -> float:
+    out = round(float(value), DIGITS)
+    return 0.0 if out == 0.0 else out
+
+
+def goal_phases(plan: Plan, per: int) -> tuple[GoalPhase, ...]:
+    """The plan's phases as scenario goal phases; ``until`` counts goal steps, ``per`` of
+    them per control step (``physics.goal_steps_per_control_step``)."""
+    goal = np.array(plan.start, dtype=float)
+    out = []
+    until = 0
+    for phase in plan.phases:
+        until += phase.steps * per
+        segments = []
+        for i, move in enumerate(phase.moves):
+            if isinstance(move, PathMove):
+                pts = move.points
+                if len(pts) == 1:
+                    segments.append(GoalSegment(move_to=pts[0]))
+                else:
+                    segments.append(GoalSegment(polyline=pts))
+                goal[i] = pts[-1]
+            elif isinstance(move, ArcMove):
+                centre = (_r(move.centre[0] - goal[i, 0]), _r(move.centre[1] - goal[i, 1]))
+                segments.append(GoalSegment(arc=ArcSpec(centre, move.radius, move.start_deg,
+                                                        move.sweep_deg)))
+                goal[i] = move.end
+            else:
+                assert isinstance(move, Hold)
+                segments.append(GoalSegment(hold=True))
+        out.append(GoalPhase(until=until, segments=tuple(segments)))
+    return tuple(out)
+
+
+def number(value: float) -> str:
+    """A float as TOML without an exponent, at most ``DIGITS`` decimals.
+
+    >>> number(3.0), number(-0.25), number(1.23456789), number(-0.00001)
+    ('3.0', '-0.25', '1.2346', '0.0')
+    """
+    v = _r(value)
+    if not math.isfinite(v):
+        return "inf" if v > 0 else "-inf"
+    text = f"{v:.{DIGITS}f}".rstrip("0")
+    return text + "0" if text.endswith(".") else text
+
+
+def _point(p: Sequence[float]) -> str:
+    return f"[{number(p[0])}, {number(p[1])}]"
+
+
+def _segment(seg: GoalSegment) -> str:
+    if seg.hold:
+        return "{hold = true}"
+    if seg.move_to is not None:
+        return "{move_to = " + _point(seg.move_to) + "}"
+    if seg.arc is not None:
+        a = seg.arc
+        return ("{arc = {centre = " + _point(a.centre) + f", radius = {number(a.radius)}, "
+                f"start_deg = {number(a.start_deg)}, sweep_deg = {number(a.sweep_deg)}" + "}}")
+    return "{polyline = [" + ", ".join(_point(p) for p in seg.polyline) + "]}"
+
+
+def phases_toml(plan: Plan, per: int, labels: bool = True) -> str:
+    """The ``[goal]`` table of the plan (shape, points and every phase) as TOML text."""
+    lines = ['[goal]', 'shape = "trajectory"',
+             "points = [" + ", ".join(_point(p) for p in plan.start) + "]", ""]
+    step = 0
+    for phase, spec in zip(plan.phases, goal_phases(plan, per), strict=True):
+        if labels:
+            lines.append(f"# {phase.label}: control steps {step} to {step + phase.steps}")
+        step += phase.steps
+        lines.append("[[goal.phases]]")
+        lines.append(f"until = {spec.until}")
+        lines.append("segments = [")
+        for seg in spec.segments:
+            lines.append(f"  {_segment(seg)},")
+        lines.append("]")
+        lines.append("")
+    return "\n".join(lines)

@@ -244,9 +244,11 @@ class Run:
         # A diverging run overflows to inf and NaN: that is detected at the next error
         # sample (check_finite, exit 3), so numpy's warnings about it are not shown.
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            return self._step(policy)
+            obs = self._step(policy)
+        assert obs is not None
+        return obs
 
-    def _step(self, policy: Policy | None) -> Observation:
+    def _step(self, policy: Policy | None, detach: bool = True) -> Observation | None:
         setup, recorder = self._setup(), self._recorder
         if recorder is None:
             raise RuntimeError("call reset() before step()")
@@ -272,7 +274,15 @@ class Run:
         recorder.sample(k, goal)
         if self.progress is not None:
             self.progress(k)
-        return _detached(self.observe(goal, 0))
+        return _detached(self.observe(goal, 0)) if detach else None
+
+    def run_to_end(self) -> None:
+        """Run the remaining steps (what iterating does, without an observation per step)."""
+        if self._recorder is None:
+            self.reset()
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            while not self.done:
+                self._step(None, detach=False)
 
     def execute(self, command: Command) -> None:
         """Send one command to the plant (and to the step observers), and record it."""
@@ -393,8 +403,7 @@ def run(scenario: Scenario, *, policy: Policy | None = None,
     if fast is not None:
         return _run_fast(scenario, fast, progress)
     with Run(scenario, policy=policy, progress=progress) as loop:
-        for _ in loop:
-            pass
+        loop.run_to_end()
         return loop.result()
 
 

@@ -114,8 +114,14 @@ def marginal(fn, short, long, reps=3):
     return (best_of(lambda: fn(long), reps) - best_of(lambda: fn(short), reps)) / (long - short)
 
 
-def row(label, base, fast, unit):
+#: what --json prints: case -> baseline, fast, unit, ratio
+RESULTS: dict = {}
+
+
+def row(label, base, fast, unit, key=None):
     print(f"  {label:<44}{base:>12.3f}{fast:>12.3f}  {unit:<14}{base / fast:>7.1f}x")
+    RESULTS[key or label] = {"baseline": base, "fast": fast, "unit": unit,
+                             "ratio": base / fast}
 
 
 def run_fast(fast, sc, steps, every=5, **kw):
@@ -131,7 +137,7 @@ def case_small(fast, steps):
     base = marginal(lambda s: baseline(*sc, s, [ALPHA] * 4, rng), steps // 10, steps)
     run_fast(fast, sc, 10, threads=1)
     quick = marginal(lambda s: run_fast(fast, sc, s, threads=1), steps, 11 * steps)
-    row("120 robots: marginal time per control step", base * 1e6, quick * 1e6, "us")
+    row("120 robots: marginal time per control step", base * 1e6, quick * 1e6, "us", "small")
 
 
 def case_big(fast, n):
@@ -142,13 +148,14 @@ def case_big(fast, n):
     base = marginal(lambda s: baseline(*sc, s, [ALPHA] * 4, rng), 1, 4, reps=2) / n
     run_fast(fast, sc, 1, every=1, threads=1)
     one = marginal(lambda s: run_fast(fast, sc, s, every=1, threads=1), 2, 12, reps=5) / n
-    row(f"{n:,} robots: per robot-step, 1 thread", base * 1e9, one * 1e9, "ns")
+    row(f"{n:,} robots: per robot-step, 1 thread", base * 1e9, one * 1e9, "ns", "big_1")
     threads = numba.config.NUMBA_NUM_THREADS
     if threads > 1:
         run_fast(fast, sc, 1, every=1, threads=threads)
         many = marginal(lambda s: run_fast(fast, sc, s, every=1, threads=threads), 2, 12,
                         reps=5) / n
-        row(f"{n:,} robots: per robot-step, {threads} threads", base * 1e9, many * 1e9, "ns")
+        row(f"{n:,} robots: per robot-step, {threads} threads", base * 1e9, many * 1e9, "ns",
+            "big_threads")
     m = min(n, 65_536)
     floor = importlib.import_module(fast.__name__ + ".floor")
     theta, eps = np.random.default_rng(1).uniform(0, 1e4, m), np.linspace(0.5, 1.5, m) * 1e-3
@@ -157,6 +164,8 @@ def case_big(fast, n):
     draws = marginal(lambda s: floor.floor_draws(m, s, np.uint64(1)), 5, 45) / m
     trig = marginal(lambda s: floor.floor_trig(theta, eps, s), 5, 45) / m
     npf = marginal(lambda s: numpy_floor(m, s, rng), 2, 12) / m
+    RESULTS["floor"] = {"draws_ns": draws * 1e9, "sincos_ns": trig * 1e9,
+                        "total_ns": (draws + trig) * 1e9, "numpy_ns": npf * 1e9}
     print(f"  floor, 1 thread: fast path's 5 normals {draws * 1e9:.2f} ns + 2 float64 sincos "
           f"{trig * 1e9:.2f} ns = {(draws + trig) * 1e9:.2f} ns per robot-step "
           f"(numpy's: {npf * 1e9:.1f} ns)")
@@ -238,7 +247,7 @@ def case_batch(fast, runs, steps):
     began = time.perf_counter()
     fast.run_steps(*args, steps, record_steps=range(0, steps + 1, 5), **kw)
     quick = time.perf_counter() - began
-    row(f"{runs} runs x 120 robots x {steps} steps: total", base, quick, "s")
+    row(f"{runs} runs x 120 robots x {steps} steps: total", base, quick, "s", "batch")
 
 
 CHILD = r"""
@@ -314,6 +323,7 @@ def main() -> None:
     ap.add_argument("--skip-jit", action="store_true", help="no cold/warm/RSS subprocesses")
     ap.add_argument("--scaling", action="store_true", help="also time per step vs n (~1 min)")
     ap.add_argument("--png", default=None, help="with --scaling: draw it into this PNG")
+    ap.add_argument("--json", action="store_true", help="also print the results as JSON, last")
     args = ap.parse_args()
     import numba
 
@@ -332,6 +342,10 @@ def main() -> None:
         case_scaling(fast, args.png)
     if not args.skip_jit:
         case_jit()
+    if args.json:
+        import json
+
+        print(json.dumps(RESULTS))
 
 
 if __name__ == "__main__":

@@ -77,6 +77,7 @@ def main() -> None:
     ap.add_argument("--robots", type=int, default=1_000_000)
     ap.add_argument("--steps", type=int, default=10)
     ap.add_argument("--repeats", type=int, default=3, help="warm processes (best is shown)")
+    ap.add_argument("--json", action="store_true", help="also print the results as JSON, last")
     args = ap.parse_args()
     n, steps = args.robots, args.steps
 
@@ -102,6 +103,10 @@ def main() -> None:
     print(f"  {'  first process (warms an empty numba cache)':<{w}}{first[0]:8.2f} s")
     print(f"  {'peak RSS of that process':<{w}}{peak:8.0f} MB  (target 5: < 400 MB)")
     print(f"  {'summary.json':<{w}}{size / 1024:8.1f} KiB")
+    if args.json:
+        print(json.dumps({"robots": n, "steps": steps, "baseline_s": best, "process_s": wall,
+                          "run_s": inside, "first_process_s": first[0], "peak_rss_mb": peak,
+                          "speed_vs_baseline": best / wall, "summary_kib": size / 1024}))
 
 if __name__ == "__main__":
     main()

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 import tempfile
 import time
 from pathlib import Path
@@ -47,7 +48,9 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=1000, help="a multiple of 10")
     ap.add_argument("--steps", type=int, default=1000)
     ap.add_argument("--plain", type=int, default=20, help="rows on the plain path (0: none)")
+    ap.add_argument("--json", action="store_true", help="also print the results as JSON, last")
     args = ap.parse_args()
+    report: dict = {"runs": 0, "steps": args.steps, "cases": {}}
     seeds = f"0-{args.runs // 10 - 1}"
     sets = [f"steps={args.steps}", "record.error_samples=200"]
     grid = [f"noise.alpha1,noise.alpha2,noise.alpha3,noise.alpha4={LEVELS}"]
@@ -72,6 +75,9 @@ def main() -> None:
             if rows != reference:
                 raise SystemExit(f"{label}: rows differ from the first case")
             base = walls["unbatched, 1 worker"]
+            report["cases"][label.replace(", ", "_").replace(" ", "_")] = {
+                "wall_s": walls[label], "runs_per_s": runs / walls[label],
+                "vs_unbatched_1": base / walls[label]}
             print(f"  {label:<34}{walls[label]:>9.2f}{runs / walls[label]:>10.1f}"
                   f"{base / walls[label]:>24.1f}x")
         if args.plain:
@@ -81,6 +87,11 @@ def main() -> None:
             n = len(plain.rows())
             print(f"  {f'plain numpy path, 1 worker ({n} runs)':<34}{wall:>9.2f}"
                   f"{n / wall:>10.1f}{(n / wall) / (runs / base):>24.2f}x")
+            report["cases"]["plain_1_worker"] = {"wall_s": wall, "runs_per_s": n / wall,
+                                                 "runs": n}
+    report["runs"] = runs
+    if args.json:
+        print(json.dumps(report))
 
 
 if __name__ == "__main__":

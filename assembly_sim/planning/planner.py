@@ -42,6 +42,7 @@ import numpy as np
 from ..core.errors import ScenarioError
 from .geometry import (
     Rect,
+    convex_hull,
     disc_polygon,
     escape,
     grow,
@@ -84,15 +85,18 @@ class Settings:
         walks round to push along the new direction.
     push_square_deg : a part is turned before a push unless the push meets its outline
         this squarely (:meth:`PartShape.push_quality`; a diamond pushed across its long
-        axis scores 30).
+        axis, into its blunt corner, scores 30 and stays within 10 degrees of that: the
+        two faces of the corner turn it back; on a face it slips round).
     push_reach : pushing robots stay within this fraction of the part's half-width of
         the line through its pivot (nearer the sides they slip off when it turns).
+    face_push_max : longer pushes go on a corner of the part, not a face
+        (:meth:`PartShape.push_on_face`).
     turn_min_deg : smaller turns are left to the settling push.
     hold_taus, settle_taus : holds after a move, after the settling push [time constants].
     """
 
     clearance: float = 2.5
-    active_clearance: float = 1.2
+    active_clearance: float = 2.0
     robot_clearance: float = 0.8
     approach: float = 3.0
     standoff: float = 1.2
@@ -102,15 +106,16 @@ class Settings:
     stage_min: float = 2.5
     overpress: float = 0.3
     release: float = 1.5
-    lag_travel: float = 2.0
+    lag_travel: float = 1.5
     lag_near: float = 0.8
     lag_engage: float = 0.3
     lag_push: float = 0.35
     lag_turn: float = 0.4
     lag_settle: float = 0.3
     regrasp_deg: float = 20.0
-    push_square_deg: float = 31.0
+    push_square_deg: float = 46.0
     push_reach: float = 0.5
+    face_push_max: float = 8.0
     turn_min_deg: float = 1.0
     hold_taus: float = 3.0
     settle_taus: float = 6.0
@@ -205,7 +210,6 @@ class _Planner:
         self.timing = Timing(np.asarray(problem.eps, float), problem.gain, self.s.hold_taus)
         self.tl = Timeline(np.asarray(problem.robots, float)[:, :2])
         self.n = self.tl.n
-        self.busy: set[int] = set()  # robots of the team at work (not obstacles for it)
 
     # -- obstacles --------------------------------------------------------------------------
 
@@ -390,46 +394,54 @@ class _Planner:
                 return path
         return np.array([start, goal_pivot])
 
-    def push_angle(self, k: int, direction: np.ndarray) -> float:
-        """The part angle, nearest its current one, at which part k is pushed squarely
-        enough along the world ``direction`` (:meth:`PartShape.push_quality` at most
-        ``push_square_deg``; the squarest if none is) [rad]."""
+    def push_angle(self, k: int, direction: np.ndarray, length: float) -> float:
+        """The angle to give part k before pushing it ``length`` along the world
+        ``direction``: its current angle if that push is square enough
+        (:meth:`PartShape.push_quality` at most ``push_square_deg``, and on a corner if
+        the push is longer than ``face_push_max``), else the nearest angle of the
+        squarest such push [rad]."""
         shape = self.parts[k].shape
         now = float(self.poses[k][2])
-        period = 2.0 * math.pi / shape.symmetry
-        best: tuple[float, float, float] | None = None
-        for deg in range(0, 91):
-            for sign in ((1,) if deg in (0, 90) else (1, -1)):
-                delta = math.radians(sign * deg)
-                if abs(delta) > 0.5 * period + 1e-9:
-                    continue
-                q = shape.push_quality(rotate(direction, -(now + delta)), self.r,
-                                       reach=self.s.push_reach)
-                key = (0.0 if q <= self.s.push_square_deg else q, abs(delta), delta)
-                if best is None or key < best:
-                    best = key
-                if q <= self.s.push_square_deg:
-                    return now + delta
-        assert best is not None
-        return now + best[2]
+        faces_ok = length <= self.s.face_push_max
 
-    def push_along(self, k: int, team: Sequence[int], path: np.ndarray, label: str,
-                   turn_to_push: bool = True) -> tuple[list[int], tuple[Contact, ...]]:
-        """Push part k along the pivot ``path`` (p, 2), re-grasping where it turns by more
-        than ``regrasp_deg``; before each leg the part is turned (where it is free to)
-        so the leg pushes it squarely. Returns the last grasp."""
+        def quality(delta: float) -> float:
+            d = rotate(direction, -(now + delta))
+            q = shape.push_quality(d, self.r, reach=self.s.push_reach)
+            if not faces_ok and shape.push_on_face(d, self.r, reach=self.s.push_reach):
+                q += 100.0
+            return q
+
+        if quality(0.0) <= self.s.push_square_deg:
+            return now
+        half = 180.0 / shape.symmetry
+        best = min((round(quality(math.radians(deg)) / 5.0), abs(deg), deg)
+                   for deg in np.arange(-half, half + 1e-9, 1.0).tolist())
+        return now + math.radians(best[2])
+
+    def transport(self, k: int, team: Sequence[int], goal: np.ndarray, label: str) -> None:
+        """Push part k to the pivot ``goal`` along a collision-free path, turning it
+        before each leg (where it is free to turn) so that the leg pushes it squarely."""
+        shape = self.parts[k].shape
+        path = self.part_path(k, goal, team)
+        for leg in _split_legs(path, self.s.regrasp_deg):
+            length = float(np.hypot(*np.diff(leg, axis=0).T).sum())
+            angle = self.push_angle(k, _unit(leg[-1] - leg[0]), length)
+            delta = _wrap(angle - float(self.poses[k][2]))
+            if abs(math.degrees(delta)) > self.s.turn_min_deg and self.turn_is_free(
+                    k, shape.pivot_world(self.poses[k])):
+                self.turn(k, team, delta)
+            self.push_along(k, team, leg, label)
+
+    def push_along(self, k: int, team: Sequence[int], path: np.ndarray, label: str
+                   ) -> tuple[list[int], tuple[Contact, ...]]:
+        """Push part k along the pivot ``path`` (p, 2) without turning it, re-grasping
+        where the path turns by more than ``regrasp_deg``. Returns the last grasp."""
         legs = _split_legs(path, self.s.regrasp_deg)
         shape = self.parts[k].shape
         robots: list[int] = list(team)
         contacts: tuple[Contact, ...] = ()
         for leg in legs:
             d_world = _unit(leg[-1] - leg[0])
-            if turn_to_push:
-                angle = self.push_angle(k, d_world)
-                delta = _wrap(angle - float(self.poses[k][2]))
-                if abs(math.degrees(delta)) > self.s.turn_min_deg and self.turn_is_free(
-                        k, shape.pivot_world(self.poses[k])):
-                    self.turn(k, team, delta)
             d_part = rotate(d_world, -self.poses[k][2])
             contacts = shape.push_contacts(d_part, self.r, count=len(team),
                                            reach=self.s.push_reach)
@@ -440,7 +452,10 @@ class _Planner:
                 moves[i] = self.tl.path(leg[1:] + (c - pivot0))
             length = float(np.hypot(*np.diff(leg, axis=0).T).sum())
             steps = self.timing.move_steps(length, self.s.lag_push, robots)
-            self.poses[k] = shape.pose_at(leg[-1], self.poses[k][2])
+            # pushed on a corner, the part turns until the push bisects it
+            turn = math.radians(shape.push_alignment(d_part, self.r, count=len(team),
+                                                     reach=self.s.push_reach))
+            self.poses[k] = shape.pose_at(leg[-1], self.poses[k][2] + turn)
             self.tl.add(steps, moves, f"push part {k}: {label}", self.poses)
             self.tl.hold(self.timing.hold_steps(robots), f"push part {k} (hold)", self.poses)
             self.back_off(k, robots, contacts, label)
@@ -475,8 +490,15 @@ def _targets(parts: Sequence[Part]) -> np.ndarray:
     return np.array(out).reshape(-1, 3)
 
 
-def _docking(parts: Sequence[Part], targets: np.ndarray) -> np.ndarray:
-    """Each part's docking direction (k, 2): out of its group, along a free sweep."""
+def _docking(parts: Sequence[Part], targets: np.ndarray, radius: float, settings: Settings
+             ) -> np.ndarray:
+    """Each part's docking direction (k, 2): out of its group along a free sweep.
+
+    The candidates are the direction from the group's centre through the part's target
+    and then ever farther from it (15-degree steps); the first whose sweep hits no other
+    part of the group and along whose reverse the part is pushed squarely is taken (the
+    first free one if none is square).
+    """
     k = len(parts)
     pivots = np.array([p.shape.pivot_world(t) for p, t in zip(parts, targets, strict=True)])
     polys = [p.shape.world(t) for p, t in zip(parts, targets, strict=True)]
@@ -488,24 +510,24 @@ def _docking(parts: Sequence[Part], targets: np.ndarray) -> np.ndarray:
         base = pivots[j] - centre
         base_angle = math.atan2(base[1], base[0]) if math.hypot(*base) > 1e-6 else math.pi / 2
         reach = 2.0 * parts[j].shape.radius + 1.0
-        chosen = None
+        free: list[np.ndarray] = []
+        square: list[np.ndarray] = []
         for step in range(0, 13):
             for sign in ((1,) if step in (0, 12) else (1, -1)):
                 a = base_angle + sign * math.radians(15.0 * step)
                 d = np.array([math.cos(a), math.sin(a)])
-                swept = np.vstack([polys[j], polys[j] + reach * d])
-                from .geometry import convex_hull
-
-                hull = convex_hull(swept)
-                if not any(overlap(hull, polys[m]) for m in mates if m != j):
-                    chosen = d
-                    break
-            if chosen is not None:
-                break
-        if chosen is None:
+                hull = convex_hull(np.vstack([polys[j], polys[j] + reach * d]))
+                if any(overlap(hull, polys[m]) for m in mates if m != j):
+                    continue
+                free.append(d)
+                push = rotate(-d, -float(targets[j, 2]))
+                if parts[j].shape.push_quality(push, radius, reach=settings.push_reach) \
+                        <= settings.push_square_deg:
+                    square.append(d)
+        if not free:
             raise ScenarioError(f"part {j} cannot be taken out of its target assembly along "
                                 "any straight line: the planner cannot put it in")
-        out[j] = chosen
+        out[j] = (square or free)[0]
     return out
 
 
@@ -603,7 +625,7 @@ def plan_assembly(problem: Problem) -> Plan:
     planner = _Planner(problem)
     s = problem.settings
     targets = _targets(problem.parts)
-    dock = _docking(problem.parts, targets)
+    dock = _docking(problem.parts, targets, planner.r, s)
     staging = _staging(problem.parts, targets, dock, problem.box, s, planner.r)
     teams = _teams(problem)
     order = _order(planner, staging, teams)
@@ -612,14 +634,13 @@ def plan_assembly(problem: Problem) -> Plan:
         team = teams[k]
         shape = problem.parts[k].shape
         goal_pivot = shape.pivot_world(staging[k])
-        via = _turn_place(planner, k, goal_pivot, dock[k])
-        path = planner.part_path(k, via, team)
-        planner.push_along(k, team, path, "to its turning place")
+        outside = _turn_place(planner, k, goal_pivot, dock[k])
+        planner.transport(k, team, outside, "to staging")
         delta = _wrap(float(targets[k, 2] - planner.poses[k, 2]))
         if abs(math.degrees(delta)) > s.turn_min_deg:
             planner.turn(k, team, delta)
         final = np.array([shape.pivot_world(planner.poses[k]), goal_pivot])
-        planner.push_along(k, team, final, "to staging", turn_to_push=False)
+        planner.push_along(k, team, final, "in to staging")
         # the team waits behind the staged part, ready for the settling push
         settle = shape.push_contacts(rotate(-dock[k], -planner.poses[k, 2]), planner.r,
                                      count=len(team), reach=s.push_reach)
@@ -637,8 +658,8 @@ def _turn_place(planner: _Planner, k: int, goal_pivot: np.ndarray, dock: np.ndar
     """Where part k turns to its target angle before its last, straight push in to its
     staging place: out along the docking direction, as near as it is free to turn."""
     first = planner.s.stage_min + 2.0
-    for extra in np.arange(0.0, 30.0, 0.5):
-        point = goal_pivot + (first + float(extra)) * dock
+    for extra in np.arange(0.0, 30.0, 0.5).tolist():
+        point = goal_pivot + (first + extra) * dock
         if planner.turn_is_free(k, point):
             return point
     return goal_pivot + first * dock

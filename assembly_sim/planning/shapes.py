@@ -28,6 +28,11 @@ __all__ = ["Contact", "PartShape", "contact", "contacts_along", "symmetry_order"
 #: Half-angle of the friction cone a contact force may lean within [deg]: atan(0.2) is
 #: 11.3 for the default robot-part friction; a smaller value keeps a margin.
 FRICTION_DEG = 5.0
+#: Pushing robots touch the outline at least this far from a corner [length].
+CORNER_MARGIN = 0.8
+#: Two robots on one face push it only if neither side of the line through the pivot has
+#: less than this fraction of the face.
+FACE_CENTRE = 0.35
 
 
 def symmetry_order(polygon: np.ndarray, tol: float = 1e-6) -> int:
@@ -84,6 +89,12 @@ def _ray_hits(origins: np.ndarray, direction: np.ndarray, polygon: np.ndarray,
 
 def _closest_points(polygon: np.ndarray, points: np.ndarray) -> np.ndarray:
     """The boundary point of ``polygon`` nearest each of ``points`` (m, 2), shape (m, 2)."""
+    return _closest_edges(polygon, points)[0]
+
+
+def _closest_edges(polygon: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The boundary point of ``polygon`` nearest each of ``points`` (m, 2), and the index
+    of its edge (edge i runs from vertex i to i + 1): shapes (m, 2) and (m,)."""
     p = polygon
     d = np.roll(p, -1, axis=0) - p
     x = np.asarray(points, dtype=float).reshape(-1, 2)
@@ -91,7 +102,8 @@ def _closest_points(polygon: np.ndarray, points: np.ndarray) -> np.ndarray:
     t = np.clip((rel * d).sum(axis=-1) / (d * d).sum(axis=1), 0.0, 1.0)
     closest = p[None] + t[..., None] * d[None]
     dist = np.hypot(*(closest - x[:, None, :]).transpose(2, 0, 1))
-    return closest[np.arange(len(x)), np.argmin(dist, axis=1)]
+    edge = np.argmin(dist, axis=1)
+    return closest[np.arange(len(x)), edge], edge
 
 
 def contacts_along(polygon: np.ndarray, pivot: np.ndarray, direction: np.ndarray,
@@ -208,13 +220,14 @@ class PartShape:
                       gap: float = 0.2, reach: float = 0.75) -> tuple[Contact, ...]:
         """Robots that push the part along ``direction`` (part frame) without turning it.
 
-        Two robots go on either side of the line through the pivot along ``direction``
-        (so the part cannot turn away from either), at least ``2 radius + gap`` apart and
-        no nearer the part's sides than a quarter of its half-width, where the outline
-        faces the push most squarely: the pair whose worst contact normal (within a
-        robot radius either side of each robot, for robots that land a little off) is
-        nearest the push, the wider among equally square pairs. A part too narrow for
-        two, or ``count = 1``: one robot on the line.
+        Two robots go on either side of the line through the pivot along ``direction``,
+        each at least a quarter of the narrower half-width off it (so the part cannot
+        turn away from either), within ``reach`` of the half-widths, at least
+        ``2 radius + gap`` apart and touching at least :data:`CORNER_MARGIN` from a
+        corner, where the outline faces the push most squarely: the pair whose worst
+        contact normal (within a robot radius either side of each robot, for robots that
+        land a little off) is nearest the push, the wider among equally square pairs. A
+        part too narrow for two, or ``count = 1``: one robot on the line.
         """
         return self._push(direction, radius, count, gap, reach)[0]
 
@@ -227,8 +240,25 @@ class PartShape:
         side (a single slanted face: the part slides off sideways)."""
         return self._push(direction, radius, count, 0.2, reach)[1]
 
+    def push_alignment(self, direction: np.ndarray, radius: float, count: int = 2,
+                       reach: float = 0.75) -> float:
+        """How far the part turns while :meth:`push_contacts` push it along
+        ``direction`` [deg, counter-clockwise]: on a corner, until the push bisects the
+        corner's two faces (they turn it back from either side); on a face, not at all."""
+        return self._push(direction, radius, count, 0.2, reach)[2]
+
+    def push_on_face(self, direction: np.ndarray, radius: float, count: int = 2,
+                     reach: float = 0.75) -> bool:
+        """Whether :meth:`push_contacts` push on one face (else on a corner, two faces).
+
+        A corner push is self-aligning: the part turns until the push bisects the
+        corner and stays so. A face push is only neutral: small turns add up over a long
+        push until the part slides off one robot (a triangle pushed 50 units on its long
+        face turned 90 degrees), so long pushes go on corners."""
+        return self._push(direction, radius, count, 0.2, reach)[3]
+
     def _push(self, direction: np.ndarray, radius: float, count: int, gap: float,
-              reach: float) -> tuple[tuple[Contact, ...], float]:
+              reach: float) -> tuple[tuple[Contact, ...], float, float, bool]:
         d = np.asarray(direction, dtype=float)
         d = d / math.hypot(d[0], d[1])
         right, left = self.width(d)
@@ -244,9 +274,13 @@ class PartShape:
 
         worst = window(np.abs(angles), "max")
         high, low = window(angles, "max"), window(angles, "min")
+        # a robot that touches near a corner slips round it when the part turns a little
+        touch, edge = _closest_edges(self.hull, np.nan_to_num(points))
+        corner = np.hypot(*(touch[:, None, :] - self.hull[None]).transpose(2, 0, 1)).min(axis=1)
+        worst = np.where(corner >= CORNER_MARGIN, worst, 180.0)
         centre = int(np.argmin(np.abs(offsets)))
-        single = ((Contact(points[centre], d),), float(worst[centre])) \
-            if not np.isnan(points[centre, 0]) else ((), 180.0)
+        single = ((Contact(points[centre], d),), float(worst[centre]), 0.0, True) \
+            if not np.isnan(points[centre, 0]) else ((), 180.0, 0.0, True)
         if count < 2:
             return single
         neg = np.flatnonzero(offsets < -0.5 * gap)
@@ -258,12 +292,28 @@ class PartShape:
         fits = offsets[b] - offsets[a] >= 2 * radius + gap
         if not fits.any():
             return single
+        # both robots well off the pivot line: a robot near it has no lever against turning
+        lever = 0.25 * min(right, left)
+        fits &= (-offsets[a] >= lever) & (offsets[b] >= lever)
+        if not fits.any():
+            return single
         a, b = a[fits], b[fits]
         # The two contact forces (each within FRICTION_DEG of its normal) must be able to
         # add up along the push for every normal within the window: their normals may not
         # both lean to one side, or the part slides off sideways (a single slanted face).
         cone = FRICTION_DEG
         balanced = (np.minimum(high[a], high[b]) <= cone) & (np.maximum(low[a], low[b]) >= -cone)
+        # Two robots on one face hold the part only when the pivot is near the face's
+        # middle: off-centre, the nearer robot carries most of the load, and when the
+        # other lags the part spins about it (the friction torque is that of the force,
+        # not of a lever). A corner (two faces) cradles the part and turns it back.
+        n = np.array([-d[1], d[0]])
+        ends = np.stack([self.hull, np.roll(self.hull, -1, axis=0)], axis=1)  # (v, 2, 2)
+        span = (ends - self.pivot) @ n  # lateral coordinates of each edge's ends
+        lo, hi = span.min(axis=1), span.max(axis=1)
+        centred = np.minimum(-lo, hi) >= FACE_CENTRE * (hi - lo)
+        same = edge[a] == edge[b]
+        balanced &= ~same | centred[edge[a]]
         quality = np.maximum(worst[a], worst[b]) + np.where(balanced, 0.0, 90.0)
         square = np.round(quality / 5.0)
         wide = np.minimum(-offsets[a], offsets[b])
@@ -271,7 +321,10 @@ class PartShape:
         pair = (int(a[j]), int(b[j]))
         if np.isnan(points[list(pair), 0]).any():
             return single
-        return tuple(Contact(points[i], d) for i in pair), float(quality[j])
+        # on a corner the part turns until the push bisects its two faces
+        align = 0.0 if same[j] else -0.5 * float(angles[pair[0]] + angles[pair[1]])
+        return (tuple(Contact(points[i], d) for i in pair), float(quality[j]), align,
+                bool(same[j]))
 
     def principal_axis(self) -> np.ndarray:
         """Unit vector (part frame) along which the hull is longest through the pivot."""
@@ -287,21 +340,50 @@ class PartShape:
                 best, axis = extent, u
         return axis
 
-    def turn_contacts(self, sign: float, radius: float, spread: float = 0.6) -> tuple[Contact, ...]:
+    def turn_contacts(self, sign: float, radius: float, gap: float = 0.4) -> tuple[Contact, ...]:
         """Two robots that turn the part about its pivot, counter-clockwise for
-        ``sign > 0``: on opposite faces near opposite ends of the principal axis, pushing
-        in opposite directions (a couple: no net force)."""
-        u = self.principal_axis()
-        v = np.array([-u[1], u[0]])
-        rel = (self.hull - self.pivot) @ u
-        reach = spread * min(rel.max(), -rel.min())
+        ``sign > 0``, each pushing square to a face (a robot that pushes a face at a
+        slant slides along it).
+
+        Every pair of points on two different faces (at least :data:`CORNER_MARGIN`
+        from a corner, the robots ``2 radius + gap`` apart) whose face normals both turn
+        the part the right way is scored by the smaller of the two levers (the torque of a
+        unit push) times how nearly the two pushes cancel (``1 - |n1 + n2| / 2``: a couple
+        turns the part without pushing it away); the best pair is taken.
+        """
         s = 1.0 if sign > 0 else -1.0
-        out = []
-        for along, push in ((reach, s * v), (-reach, -s * v)):
-            # lateral offset from the pivot, measured to the left of the push direction
-            n = np.array([-push[1], push[0]])
-            lateral = float((along * u) @ n)
-            point = contact(self.hull, self.pivot, push, lateral, radius)
-            if point is not None:
-                out.append(Contact(point, push))
-        return tuple(out)
+        hull = self.hull
+        ends = np.roll(hull, -1, axis=0)
+        points, normals, edges = [], [], []
+        for e, (a, b) in enumerate(zip(hull, ends, strict=True)):
+            length = float(math.hypot(*(b - a)))
+            if length <= 2 * CORNER_MARGIN:
+                continue
+            t = np.arange(CORNER_MARGIN, length - CORNER_MARGIN + 1e-9, 0.1) / length
+            pts = a + t[:, None] * (b - a)
+            tangent = (b - a) / length
+            inward = np.array([-tangent[1], tangent[0]])  # left of a CCW edge: inside
+            points.append(pts)
+            normals.append(np.broadcast_to(inward, pts.shape))
+            edges.append(np.full(len(pts), e))
+        if not points:
+            return ()
+        p = np.vstack(points)
+        n = np.vstack(normals)
+        edge = np.concatenate(edges)
+        rel = p - self.pivot
+        lever = s * (rel[:, 0] * n[:, 1] - rel[:, 1] * n[:, 0])
+        good = np.flatnonzero(lever > 1e-6)
+        if len(good) < 2:
+            return ()
+        centre = p - radius * n  # robot centres touching each face from outside
+        grid_i, grid_j = np.meshgrid(good, good, indexing="ij")
+        i, j = grid_i.ravel(), grid_j.ravel()
+        keep = (edge[i] < edge[j]) & (np.hypot(*(centre[i] - centre[j]).T) >= 2 * radius + gap)
+        if not keep.any():
+            return ()
+        i, j = i[keep], j[keep]
+        cancel = 1.0 - 0.5 * np.hypot(*(n[i] + n[j]).T)
+        score = np.minimum(lever[i], lever[j]) * cancel
+        best = int(np.argmax(score))  # first of equal scores: deterministic
+        return tuple(Contact(centre[m], n[m]) for m in (int(i[best]), int(j[best])))

@@ -44,23 +44,47 @@ def test_a_face_on_push_puts_both_robots_on_the_face():
     assert square.push_quality(np.array([1.0, 0.0]), R) < 1.0
 
 
-def test_pushing_one_slanted_face_is_rejected():
-    diamond = PartShape(np.array(DIAMOND))
-    across = diamond.push_quality(np.array([0.0, 1.0]), R)  # the blunt corner: a V
-    slanted = diamond.push_quality(np.array([math.cos(0.5), math.sin(0.5)]), R)
-    face_on = diamond.push_quality(np.array([0.5, math.sqrt(3) / 2]), R)
-    assert 25 <= across <= 35
-    assert slanted > 90  # both normals lean the same way: the part slides off
-    assert face_on < 2
+def unit(deg: float) -> np.ndarray:
+    return np.array([math.cos(math.radians(deg)), math.sin(math.radians(deg))])
 
 
-def test_turn_contacts_are_a_couple():
+def test_which_pushes_hold_the_part():
+    """Measured on the physics plant (20-unit pushes, impulse noise 0.1): a diamond
+    pushed into its blunt corner stays on its robots, on a face it spins off; a right
+    triangle stays on its right-angle corner and on its long face (centred on the
+    pivot), and spins off its legs (pivot a third along them)."""
     diamond = PartShape(np.array(DIAMOND))
+    assert 25 <= diamond.push_quality(unit(90), R, reach=0.5) <= 35  # blunt corner: a V
+    assert diamond.push_quality(unit(60), R, reach=0.5) > 90  # face, pivot off its middle
+    assert diamond.push_quality(unit(30), R, reach=0.5) > 90  # one slanted face
+    tri = PartShape(TRIANGLE)
+    assert tri.push_quality(unit(225), R, reach=0.5) < 2  # the hypotenuse, centred
+    assert tri.push_on_face(unit(225), R, reach=0.5)
+    assert 40 <= tri.push_quality(unit(45), R, reach=0.5) <= 46  # the right angle
+    assert not tri.push_on_face(unit(45), R, reach=0.5)
+    assert tri.push_quality(unit(90), R, reach=0.5) >= 90  # a leg
+
+
+def test_a_corner_push_turns_the_part_to_bisect_the_corner():
+    diamond = PartShape(np.array(DIAMOND))
+    # pushed 15 degrees off its short axis, the diamond turns back towards it (measured:
+    # 7 to 10 degrees over a 25-unit push)
+    assert diamond.push_alignment(unit(75), R, reach=0.5) == pytest.approx(-15.0, abs=1.0)
+    assert diamond.push_alignment(unit(105), R, reach=0.5) == pytest.approx(15.0, abs=1.0)
+    assert diamond.push_alignment(unit(90), R, reach=0.5) == pytest.approx(0.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("outline", [DIAMOND, TRIANGLE])
+def test_turn_contacts_push_square_to_faces_and_turn_one_way(outline):
+    diamond = PartShape(np.array(outline, dtype=float))
     for sign in (1.0, -1.0):
         contacts = diamond.turn_contacts(sign, R)
         assert len(contacts) == 2
-        forces = [c.push for c in contacts]
-        assert np.allclose(forces[0] + forces[1], 0.0)  # no net force
+        if outline is DIAMOND:  # two parallel faces: a pure couple
+            assert np.allclose(contacts[0].push + contacts[1].push, 0.0)
+        for c in contacts:  # each robot pushes along its face's inward normal
+            touch = c.point + R * c.push
+            assert polygon_distance(touch, diamond.hull) < 1e-9
         arms = [c.point - diamond.pivot for c in contacts]
         torques = [float(a[0] * c.push[1] - a[1] * c.push[0])
                    for a, c in zip(arms, contacts, strict=True)]

@@ -30,6 +30,8 @@ __all__ = [
     "minkowski_difference",
     "overlap",
     "point_in_polygon",
+    "points_in_polygons",
+    "points_to_polygon",
     "polygon_distance",
     "polygon_gap",
     "posed",
@@ -180,36 +182,71 @@ def polygon_distance(point: Point, polygon: np.ndarray) -> float:
     return float(np.hypot(*(closest - x).T).min())
 
 
+def points_to_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
+    """Distance of each of ``points`` (m, 2) to the convex ``polygon`` (0 inside), (m,)."""
+    x = np.asarray(points, dtype=float).reshape(-1, 2)
+    p = np.asarray(polygon, dtype=float)
+    d = np.roll(p, -1, axis=0) - p
+    rel = x[:, None, :] - p[None, :, :]
+    t = np.clip((rel * d).sum(axis=-1) / np.maximum((d * d).sum(axis=1), TOL), 0.0, 1.0)
+    closest = p[None] + t[..., None] * d[None]
+    dist = np.hypot(*(closest - x[:, None, :]).transpose(2, 0, 1)).min(axis=1)
+    return np.where(points_in_polygons(x, [p], 0.0), 0.0, dist)
+
+
 def segment_blocked(a: np.ndarray, b: np.ndarray, polygons: Sequence[np.ndarray]) -> np.ndarray:
     """For each segment ``a[j] -> b[j]`` (m, 2), whether it enters any polygon's interior;
     shape (m,) bool.
 
     Cyrus-Beck clipping against each convex CCW polygon: the segment enters the interior
     when the clipped parameter interval is longer than a tolerance, so segments that run
-    along an edge or touch a vertex are free.
+    along an edge or touch a vertex are free. Only segments whose bounding box meets the
+    polygon's are clipped.
     """
     a = np.asarray(a, dtype=float).reshape(-1, 2)
     b = np.asarray(b, dtype=float).reshape(-1, 2)
     d = b - a
     length = np.hypot(d[:, 0], d[:, 1])
+    low, high = np.minimum(a, b), np.maximum(a, b)
     blocked = np.zeros(len(a), dtype=bool)
     for poly in polygons:
         p = np.asarray(poly, dtype=float)
+        pl, ph = p.min(axis=0), p.max(axis=0)
+        near = np.flatnonzero(~blocked & (high[:, 0] > pl[0]) & (low[:, 0] < ph[0])
+                              & (high[:, 1] > pl[1]) & (low[:, 1] < ph[1]))
+        if not len(near):
+            continue
         e = np.roll(p, -1, axis=0) - p
         n = np.stack([e[:, 1], -e[:, 0]], axis=-1)  # outward normals
         n /= np.maximum(np.hypot(n[:, 0], n[:, 1]), TOL)[:, None]
         # inside: n . (x - p_i) < 0 for all i; x = a + t d
-        num = -((a[:, None, :] - p[None, :, :]) * n[None, :, :]).sum(axis=-1)  # (m, v)
-        den = (d[:, None, :] * n[None, :, :]).sum(axis=-1)
+        an, dn = a[near], d[near]
+        num = -((an[:, None, :] - p[None, :, :]) * n[None, :, :]).sum(axis=-1)  # (m, v)
+        den = (dn[:, None, :] * n[None, :, :]).sum(axis=-1)
         with np.errstate(divide="ignore", invalid="ignore"):
             t = num / den
         enter = np.where(den < 0, t, -np.inf).max(axis=1)
         leave = np.where(den > 0, t, np.inf).min(axis=1)
         parallel_out = ((np.abs(den) <= TOL) & (num <= TOL)).any(axis=1)
         lo, hi = np.maximum(enter, 0.0), np.minimum(leave, 1.0)
-        inside = (hi - lo) * length > 1e-7
-        blocked |= inside & ~parallel_out
+        inside = (hi - lo) * length[near] > 1e-7
+        blocked[near] |= inside & ~parallel_out
     return blocked
+
+
+def points_in_polygons(points: np.ndarray, polygons: Sequence[np.ndarray],
+                       margin: float = TOL) -> np.ndarray:
+    """For each of ``points`` (m, 2), whether it is strictly inside any of the convex CCW
+    ``polygons`` (by more than ``margin``); shape (m,) bool."""
+    x = np.asarray(points, dtype=float).reshape(-1, 2)
+    inside = np.zeros(len(x), dtype=bool)
+    for poly in polygons:
+        p = np.asarray(poly, dtype=float)
+        e = np.roll(p, -1, axis=0) - p
+        rel = x[:, None, :] - p[None, :, :]
+        cross = e[None, :, 0] * rel[..., 1] - e[None, :, 1] * rel[..., 0]
+        inside |= np.all(cross > margin * np.hypot(e[:, 0], e[:, 1])[None, :], axis=1)
+    return inside
 
 
 def _inside_rect(points: np.ndarray, rect: Rect) -> np.ndarray:
@@ -235,36 +272,35 @@ def shortest_path(start: Point, goal: Point,
         return np.array([s, g])
     verts = [v for o in polys for v in o]
     nodes = np.array([s, g] + verts) if verts else np.array([s, g])
-    keep = _inside_rect(nodes, rect)
+    keep = _inside_rect(nodes, rect) & ~points_in_polygons(nodes, polys)
     keep[:2] = True
-    for node in range(2, len(nodes)):
-        if keep[node] and any(point_in_polygon(nodes[node], o) for o in polys):
-            keep[node] = False
-    index = np.flatnonzero(keep)
-    pts = nodes[index]
+    pts = nodes[np.flatnonzero(keep)]
     m = len(pts)
-    i, j = np.triu_indices(m, 1)
-    free = ~segment_blocked(pts[i], pts[j], polys)
-    cost = np.hypot(*(pts[j] - pts[i]).T)
-    adj: list[list[tuple[float, int]]] = [[] for _ in range(m)]
-    for a, b, c in zip(i[free].tolist(), j[free].tolist(), cost[free].tolist(), strict=True):
-        adj[a].append((c, b))
-        adj[b].append((c, a))
+    # A* with the straight distance to the goal; a node's edges are checked only when it
+    # is expanded (most of the graph never is)
+    h = np.hypot(*(pts - g).T)
     best = [math.inf] * m
     prev = [-1] * m
+    done = [False] * m
     best[0] = 0.0
-    heap = [(0.0, 0)]
+    heap = [(float(h[0]), 0)]
     while heap:
-        d, u = heapq.heappop(heap)
-        if d > best[u]:
+        _, u = heapq.heappop(heap)
+        if done[u]:
             continue
+        done[u] = True
         if u == 1:
             break
-        for c, w in adj[u]:
-            nd = d + c
+        others = np.flatnonzero(~np.array(done))
+        if not len(others):
+            continue
+        free = ~segment_blocked(np.broadcast_to(pts[u], (len(others), 2)), pts[others], polys)
+        cost = np.hypot(*(pts[others] - pts[u]).T)
+        for w, c in zip(others[free].tolist(), cost[free].tolist(), strict=True):
+            nd = best[u] + c
             if nd < best[w] - 1e-12:
                 best[w], prev[w] = nd, u
-                heapq.heappush(heap, (nd, w))
+                heapq.heappush(heap, (nd + float(h[w]), w))
     if not math.isfinite(best[1]):
         return None
     path = [1]

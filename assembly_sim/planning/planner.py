@@ -49,6 +49,7 @@ from .geometry import (
     minkowski_difference,
     overlap,
     point_in_polygon,
+    points_to_polygon,
     polygon_gap,
     rotate,
     segment_blocked,
@@ -263,10 +264,36 @@ class _Planner:
                 continue
             moves[i] = move
             length = move.length(self.tl.goal[i])
-            steps = max(steps, self.timing.move_steps(length, self.s.lag_travel, [i]))
+            lag = self._travel_lag(i, np.vstack([self.tl.goal[i][None], move.points]), robots)
+            steps = max(steps, self.timing.move_steps(length, lag, [i]))
         if moves:
             self.tl.add(steps, moves, label, self.poses)
             self.tl.hold(self.timing.hold_steps(list(robots)), label + " (hold)", self.poses)
+
+    def _travel_lag(self, i: int, path: np.ndarray, movers: Sequence[int]) -> float:
+        """The lag robot i may have on ``path`` (p, 2): ``lag_travel``, less where the
+        path passes nearer a part or a waiting robot (a lagging robot cuts corners by
+        about its lag), at least ``lag_near``."""
+        pts = [path[:1]]
+        for a, b in zip(path[:-1], path[1:], strict=True):
+            t = np.linspace(0.0, 1.0, max(2, int(np.hypot(*(b - a)) / 0.25) + 1))[1:]
+            pts.append(a + t[:, None] * (b - a))
+        samples = np.vstack(pts)
+        # the ends are where the robot waits or engages: near parts by design
+        keep = (np.hypot(*(samples - path[0]).T) > 2.0) & \
+            (np.hypot(*(samples - path[-1]).T) > 2.0)
+        samples = samples[keep]
+        if not len(samples):
+            return self.s.lag_travel
+        gap = math.inf
+        for j in range(self.k):
+            poly = self.parts[j].shape.world(self.poses[j])
+            gap = min(gap, float(points_to_polygon(samples, poly).min()) - self.r)
+        others = [m for m in range(self.n) if m not in movers]
+        if others:
+            d = np.hypot(*(samples[:, None, :] - self.tl.goal[others][None]).transpose(2, 0, 1))
+            gap = min(gap, float(d.min()) - 2 * self.r)
+        return float(np.clip(gap - 0.5, self.s.lag_near, self.s.lag_travel))
 
     def straight(self, robots: Sequence[int], goals: Sequence[np.ndarray], lag: float,
                  label: str, hold_taus: float | None = None) -> None:
@@ -403,18 +430,17 @@ class _Planner:
         shape = self.parts[k].shape
         now = float(self.poses[k][2])
         faces_ok = length <= self.s.face_push_max
-
-        def quality(delta: float) -> float:
-            d = rotate(direction, -(now + delta))
-            q = shape.push_quality(d, self.r, reach=self.s.push_reach)
-            if not faces_ok and shape.push_on_face(d, self.r, reach=self.s.push_reach):
-                q += 100.0
-            return q
-
-        if quality(0.0) <= self.s.push_square_deg:
+        d_part = rotate(direction, -now)
+        q = shape.push_quality(d_part, self.r, reach=self.s.push_reach)
+        if not faces_ok and shape.push_on_face(d_part, self.r, reach=self.s.push_reach):
+            q += 100.0
+        if q <= self.s.push_square_deg:
             return now
+        # turning the part by delta turns the push by -delta in its frame
+        table = shape.quality_table(self.r, self.s.push_reach, faces_ok)
+        base = math.degrees(math.atan2(d_part[1], d_part[0]))
         half = 180.0 / shape.symmetry
-        best = min((round(quality(math.radians(deg)) / 5.0), abs(deg), deg)
+        best = min((round(float(table[int(round(base - deg)) % 360]) / 5.0), abs(deg), deg)
                    for deg in np.arange(-half, half + 1e-9, 1.0).tolist())
         return now + math.radians(best[2])
 
@@ -584,28 +610,38 @@ def _teams(problem: Problem) -> list[tuple[int, ...]]:
     return teams
 
 
-def _order(planner: _Planner, staging: np.ndarray, teams: Sequence[tuple[int, ...]]
-           ) -> list[int]:
-    """Stage parts so that none is in the way of one that comes later (greedy)."""
+def _order(planner: _Planner, staging: np.ndarray, dock: np.ndarray) -> list[int]:
+    """Stage parts so that none is in the way of one that comes later (greedy).
+
+    Each part comes in from its start, past a point outside its staging pose, along its
+    docking direction. A part is staged early when its staged footprint (grown by the
+    other part's radius and the gap) lies across fewer of the others' ways in; ties go
+    to the nearer part.
+    """
     parts = planner.parts
     k = planner.k
+    s = planner.s
     left = list(range(k))
     order: list[int] = []
-    starts = {j: parts[j].shape.pivot_world(planner.poses[j]) for j in range(k)}
-    goals = {j: parts[j].shape.pivot_world(staging[j]) for j in range(k)}
+    ways = {}
+    for j in range(k):
+        start = parts[j].shape.pivot_world(planner.poses[j])
+        goal = parts[j].shape.pivot_world(staging[j])
+        ways[j] = np.array([start, goal + (s.stage_min + 2.0) * dock[j], goal])
     while left:
         scored = []
         for j in left:
-            staged = grow(parts[j].shape.world(staging[j]), planner.s.part_gap)
             blocks = 0
             for m in left:
                 if m == j:
                     continue
-                if segment_blocked(starts[m][None], goals[m][None], [staged])[0]:
+                staged = grow(parts[j].shape.world(staging[j]),
+                              parts[m].shape.radius + s.part_gap)
+                if segment_blocked(ways[m][:-1], ways[m][1:], [staged]).any():
                     blocks += 1
-                if point_in_polygon(starts[m], staged):
+                if point_in_polygon(ways[m][0], staged):
                     blocks += 10
-            distance = float(np.hypot(*(goals[j] - starts[j])))
+            distance = float(np.hypot(*np.diff(ways[j], axis=0).T).sum())
             scored.append((blocks, distance, j))
         scored.sort()
         j = scored[0][2]
@@ -628,7 +664,7 @@ def plan_assembly(problem: Problem) -> Plan:
     dock = _docking(problem.parts, targets, planner.r, s)
     staging = _staging(problem.parts, targets, dock, problem.box, s, planner.r)
     teams = _teams(problem)
-    order = _order(planner, staging, teams)
+    order = _order(planner, staging, dock)
     waiting: dict[int, tuple[list[int], tuple[Contact, ...]]] = {}
     for k in order:
         team = teams[k]

@@ -176,6 +176,7 @@ class PartShape:
     pivot: np.ndarray = field(init=False, repr=False)
     symmetry: int = field(init=False)
     radius: float = field(init=False)
+    _pushes: dict = field(init=False, repr=False, compare=False, default_factory=dict)
 
     def __post_init__(self) -> None:
         hull = convex_hull(np.asarray(self.vertices, dtype=float))
@@ -247,6 +248,21 @@ class PartShape:
         corner's two faces (they turn it back from either side); on a face, not at all."""
         return self._push(direction, radius, count, 0.2, reach)[2]
 
+    def quality_table(self, radius: float, reach: float = 0.75, faces: bool = True
+                      ) -> np.ndarray:
+        """:meth:`push_quality` of the pushes along part-frame angles 0, 1, ..., 359 deg,
+        shape (360,); with ``faces = False`` face pushes score 100 more (cached)."""
+        key = ("table", float(radius), float(reach), bool(faces))
+        if key not in self._pushes:
+            out = np.empty(360)
+            for deg in range(360):
+                d = np.array([math.cos(math.radians(deg)), math.sin(math.radians(deg))])
+                _, q, _, face = self._push(d, radius, 2, 0.2, reach)
+                out[deg] = q + (100.0 if face and not faces else 0.0)
+            self._pushes[key] = out
+        table: np.ndarray = self._pushes[key]
+        return table
+
     def push_on_face(self, direction: np.ndarray, radius: float, count: int = 2,
                      reach: float = 0.75) -> bool:
         """Whether :meth:`push_contacts` push on one face (else on a corner, two faces).
@@ -261,6 +277,14 @@ class PartShape:
               reach: float) -> tuple[tuple[Contact, ...], float, float, bool]:
         d = np.asarray(direction, dtype=float)
         d = d / math.hypot(d[0], d[1])
+        # the planner asks about the same pushes often (turns are searched degree by degree)
+        key = (float(d[0]), float(d[1]), float(radius), int(count), float(gap), float(reach))
+        if key not in self._pushes:
+            self._pushes[key] = self._search_push(d, radius, count, gap, reach)
+        return self._pushes[key]
+
+    def _search_push(self, d: np.ndarray, radius: float, count: int, gap: float,
+                     reach: float) -> tuple[tuple[Contact, ...], float, float, bool]:
         right, left = self.width(d)
         step = 0.05
         offsets = np.arange(-reach * right, reach * left + 1e-9, step)

@@ -14,18 +14,25 @@ from typing import TYPE_CHECKING
 from ..core.errors import ScenarioError
 from ..core.wire import FOOT_M, MAX_MAGNITUDE, SCALE, max_distance
 from .budget import EngineLoad
-from .geometry import WALL_RADIUS, check_parts, check_robot_starts
+from .geometry import (
+    WALL_RADIUS,
+    check_parts,
+    check_robot_starts,
+    is_hexagon_diamond,
+    part_outline,
+)
 from .limits import (
     MAX_BODY_STEPS,
     MAX_PHYSICS_STEPS_PER_COMMAND,
     MAX_PHYSICS_STEPS_PER_RUN,
 )
+from .parts import Part, scenario_parts
 
 if TYPE_CHECKING:
     from .scenario import Scenario
 
 __all__ = ["PhysicsTiming", "check_continuous", "check_hardware", "check_physics",
-           "physics_timing"]
+           "physics_outlines", "physics_timing"]
 
 #: bytes per pymunk body: the body, its shape, two friction joints and their wrappers
 PER_BODY = 4096
@@ -128,6 +135,71 @@ def _physics_keys() -> str:
     return "physics.dt, physics.friction, physics.robot_density, physics.robot_radius"
 
 
+def physics_outlines(s: Scenario) -> tuple[tuple[Part, ...], list[tuple[tuple[float, float], ...]],
+                                            str]:
+    """The scenario's parts, their outlines (part frame) and the key that names them."""
+    parts = scenario_parts(s)
+    key = "parts" if s.parts else "physics.parts"
+    outlines = []
+    for i, part in enumerate(parts):
+        try:
+            outlines.append(part_outline(part))
+        except ScenarioError as err:
+            raise ScenarioError(f"parts[{i}]: {err}") from None
+    return parts, outlines, key
+
+
+def _check_targets(s: Scenario, parts: tuple[Part, ...],
+                   outlines: list[tuple[tuple[float, float], ...]]) -> None:
+    if s.parts and s.physics.parts is not None:
+        raise ScenarioError("physics.parts and [[parts]] both give the parts; physics.parts "
+                            "is shorthand for diamonds: keep one")
+    k = len(parts)
+    grouped: dict[int, int] = {}
+    for t, target in enumerate(s.targets):
+        for j in target.parts:
+            if j >= k:
+                raise ScenarioError(f"targets[{t}].parts names part {j}; the scenario has "
+                                    f"{k} parts (0..{k - 1})")
+            if j in grouped:
+                raise ScenarioError(f"targets[{t}].parts: part {j} is already in "
+                                    f"targets[{grouped[j]}]")
+            if parts[j].target is not None:
+                raise ScenarioError(f"targets[{t}].parts: part {j} has its own target "
+                                    f"(parts[{j}].target); give one or the other")
+            if target.kind == "hexagon" and not is_hexagon_diamond(outlines[j]):
+                raise ScenarioError(f'targets[{t}]: kind = "hexagon" takes 60/120-degree '
+                                    f'diamonds; part {j} is not one (shape = '
+                                    f'{parts[j].shape!r}, size = {list(parts[j].size)})')
+            grouped[j] = t
+        if target.kind == "hexagon" and len({outlines[j] for j in target.parts}) > 1:
+            raise ScenarioError(f'targets[{t}]: kind = "hexagon" takes three equal diamonds; '
+                                f"parts {list(target.parts)} differ in size")
+    for p, phase in enumerate(s.goal.phases):
+        for i, seg in enumerate(phase.segments):
+            if seg.anchor is not None and seg.anchor.part >= k:
+                raise ScenarioError(f"goal.phases[{p}].segments[{i}].anchor.part = "
+                                    f"{seg.anchor.part}; the scenario has {k} parts")
+        for r, route in enumerate(phase.routes):
+            if route.part >= k:
+                raise ScenarioError(f"goal.phases[{p}].routes[{r}].part = {route.part}; the "
+                                    f"scenario has {k} parts")
+        pushed = {seg.anchor.part for seg in phase.segments
+                  if seg.anchor is not None and seg.anchor.push}
+        routed = {route.part for route in phase.routes}
+        for j in sorted(routed - pushed):
+            raise ScenarioError(f"goal.phases[{p}].routes: part {j} has a route but no "
+                                "segment pushes it (anchor = {part = ..., push = true})")
+        if phase.settle or pushed - routed:
+            for j in sorted(pushed - routed if not phase.settle else pushed):
+                if parts[j].target is None and j not in grouped:
+                    why = "settle = true pushes parts into their targets" if phase.settle \
+                        else "it has no route in this phase"
+                    raise ScenarioError(f"goal.phases[{p}]: part {j} is pushed but has no "
+                                        f"target ({why}); give parts[{j}].target or a "
+                                        "[[targets]] group")
+
+
 def check_physics(s: Scenario) -> EngineLoad:
     """Box, parts and timing of a physics scenario; the robots' start check to apply later.
 
@@ -141,7 +213,10 @@ def check_physics(s: Scenario) -> EngineLoad:
     if not (x_min < x_max and y_min < y_max):
         raise ScenarioError(f"physics.box = {list(p.box)}: expected [x_min, y_min, x_max, y_max]"
                             " with x_min < x_max and y_min < y_max")
-    check_parts(p.box, p.parts)
+    parts, outlines, key = physics_outlines(s)
+    starts = [part.start for part in parts]
+    check_parts(p.box, starts, shapes=outlines, key=key)
+    _check_targets(s, parts, outlines)
     t = physics_timing(s)
     kind, longest = max((("a turn", t.turn_steps), ("a translation", t.translate_steps)),
                         key=lambda kv: kv[1])
@@ -165,7 +240,7 @@ def check_physics(s: Scenario) -> EngineLoad:
             f"physics.impulse_noise = {p.impulse_noise:g}), more than physics.robot_radius + "
             f"the wall's half thickness = {reach:g}: it could pass through a wall (tunnelling);"
             " lower physics.dt")
-    bodies = s.robots.count + len(p.parts)
+    bodies = s.robots.count + len(parts)
     if t.run_steps * bodies > MAX_BODY_STEPS:
         raise ScenarioError(
             f"the run could take ~{t.run_steps:.3g} physics steps x {bodies} bodies "
@@ -176,7 +251,7 @@ def check_physics(s: Scenario) -> EngineLoad:
               "physics steps (at most)": math.ceil(t.run_steps)},
         goal_steps_per_control_step=p.goal_steps_per_control_step,
         robot_starts=partial(check_robot_starts, radius=p.robot_radius, box=p.box,
-                             parts=p.parts),
+                             parts=starts, shapes=outlines, key=key),
     )
 
 

@@ -24,6 +24,15 @@ import numpy as np
 from ..core.registry import DEFAULT_ENGINE, ENGINES
 from . import limits as L
 from .goalspec import GoalPhase
+from .parts import (
+    HEXAGON_ANGLE_TOL_DEG,
+    HEXAGON_SPREAD_TOL,
+    THESIS_BOX,
+    THESIS_PARTS,
+    Part,
+    Supervisor,
+    Target,
+)
 from .schema import (
     ScenarioError,
     bound,
@@ -45,11 +54,16 @@ __all__ = [
     "Kinematic",
     "Noise",
     "Obstacle",
+    "Part",
     "Physics",
     "Record",
     "Robots",
     "Scenario",
     "ScenarioError",
+    "Supervisor",
+    "THESIS_BOX",
+    "THESIS_PARTS",
+    "Target",
     "apply_override",
     "apply_overrides",
     "load",
@@ -251,12 +265,11 @@ class Continuous:
     samples: int = bound(1000, min=2, max=L.MAX_SAMPLES)
 
 
-#: The thesis demo's box and diamond start poses ``[x, y, angle]`` (Appendix A.1.3).
-THESIS_BOX = (-40.0, 0.0, 40.0, 80.0)
-THESIS_PARTS = tuple((-30.0, 35.0 + 15.0 * i, -math.pi / 2) for i in range(3))
-#: The hexagon's success thresholds: corner spread [length] and orientation error [deg].
-SPREAD_TOL = 0.3
-ANGLE_TOL_DEG = 3.0
+#: The hexagon's success thresholds: corner spread [length] and orientation error [deg]
+#: (``config.parts``; the box and the demo's diamonds, ``THESIS_BOX`` and
+#: ``THESIS_PARTS``, are defined there too).
+SPREAD_TOL = HEXAGON_SPREAD_TOL
+ANGLE_TOL_DEG = HEXAGON_ANGLE_TOL_DEG
 
 
 @dataclass(frozen=True)
@@ -284,7 +297,8 @@ class Physics:
         robots (density 1 at r = 0.5) push the diamonds too weakly, the robots lag and
         the hexagon does not close; density 2 (friction 1) closed 19 of 20, 3 all 20,
         4 (friction 2) all 20 but with corner spreads up to 0.27.
-    part_density : diamond mass per area (the original's 0.2; a diamond weighs 5.77).
+    part_density : part mass per area (the original's 0.2; a diamond weighs 5.77): of the
+        ``physics.parts`` diamonds, and of every ``[[parts]]`` entry that gives no density.
     contact_friction : Coulomb friction coefficient of a robot-part or part-part contact
         (Box2D's default 0.2). pymunk multiplies the two shapes' coefficients, so each
         shape gets its square root. Walls are frictionless.
@@ -323,9 +337,12 @@ class Physics:
         C++ loops do; ``"segment_end"``, the previous segment's end point (0.10 off the
         C++ plan from goal step 800 on).
     box : (x_min, y_min, x_max, y_max) of the closed box [length].
-    parts : one ``[x, y, angle]`` per diamond, any number; the ``assembly`` score is
-        reported for exactly three.
-    spread_tol, angle_tol_deg : the hexagon's success thresholds [length], [deg].
+    parts : shorthand: one ``[x, y, angle]`` per demo diamond, any number (default: the
+        thesis' three). ``[[parts]]`` tables describe parts of any shape, with targets
+        (``config.parts``); give one or the other. Three diamonds without targets are
+        judged as a hexagon anywhere (the ``assembly`` block).
+    spread_tol, angle_tol_deg : the hexagon's shape thresholds [length], [deg] (corner
+        spread and orientation error; ``[[targets]]`` of kind ``hexagon``).
     """
 
     friction: float = bound(50.0, gt=0.0)
@@ -345,7 +362,7 @@ class Physics:
     goal_steps_per_control_step: int = bound(2, min=1, max=L.MAX_GOAL_STEPS_PER_CONTROL_STEP)
     phase_start: Literal["last_goal", "segment_end"] = "last_goal"
     box: tuple[float, float, float, float] = THESIS_BOX
-    parts: tuple[tuple[float, float, float], ...] = bound(THESIS_PARTS, items=L.MAX_PARTS)
+    parts: tuple[tuple[float, float, float], ...] | None = bound(None, items=L.MAX_PARTS)
     spread_tol: float = bound(SPREAD_TOL, gt=0.0)
     angle_tol_deg: float = bound(ANGLE_TOL_DEG, gt=0.0)
 
@@ -447,6 +464,12 @@ class Scenario:
     avoidance: Avoidance = field(default_factory=Avoidance)
     calibration: Calibration = field(default_factory=Calibration)
     kinematic: Kinematic = field(default_factory=Kinematic)
+    #: physics: the parts (``config.parts``); without them ``physics.parts`` diamonds
+    parts: tuple[Part, ...] = bound((), items=L.MAX_PARTS)
+    #: physics: group targets of the parts
+    targets: tuple[Target, ...] = bound((), items=L.MAX_PARTS)
+    #: physics: thresholds of closed-loop execution (anchored goal segments)
+    supervisor: Supervisor = field(default_factory=Supervisor)
 
     def __post_init__(self) -> None:
         check_scenario(self)

@@ -341,12 +341,16 @@ class PhysicsPlant:
         Returns
         -------
         dict with ``box`` (x_min, y_min, x_max, y_max), ``robot_radius``, ``diamond``
-        ((4, 2) vertices in the part frame) and ``n_parts``.
+        ((4, 2) vertices in the part frame: the first part's outline, or the demo diamond
+        without parts), ``outlines`` (each part's (v_i, 2) outline) and ``n_parts``.
         """
         layout = self.world.layout
+        outlines = [np.array(layout.outline(i), dtype=float)
+                    for i in range(len(layout.part_starts))]
         return {
             "box": tuple(layout.box),
             "robot_radius": float(self.params.robot_radius),
-            "diamond": np.array(layout.diamond, dtype=float),
+            "diamond": outlines[0] if outlines else np.array(layout.diamond, dtype=float),
+            "outlines": outlines,
             "n_parts": len(layout.part_starts),
         }

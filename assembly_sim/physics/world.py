@@ -1,7 +1,8 @@
 """The pymunk assembly world of the thesis' Box2D "Assemble" demo (Appendix A.1.3).
 
 A closed, frictionless box (the demo's (-40, 0) to (40, 80) by default) without gravity
-holds any number of diamond parts and n disc robots. Motion on the table top is resisted
+holds any number of convex parts (each with its own outline and density; by default the
+demo's diamond) and n disc robots. Motion on the table top is resisted
 by *top-down friction*: every dynamic body is tied to the static body by a ``PivotJoint``
 and a ``GearJoint`` with ``max_bias = 0`` (no position correction, only velocity) and
 ``max_force`` set to the friction force / torque. A body given an impulse therefore
@@ -146,9 +147,13 @@ class AssemblyLayout:
     ----------
     box : (x_min, y_min, x_max, y_max) of the closed box [length].
     diamond : (4, 2) diamond vertices in the part frame [length]; the long axis is the
-        part's x axis, the 120-degree corners are at ``(0, +-5/sqrt(3))``.
+        part's x axis, the 120-degree corners are at ``(0, +-5/sqrt(3))``: the outline of
+        every part when ``shapes`` is not given.
     part_starts : (k, 3) initial ``[x, y, angle]`` of the parts, any k >= 0.
     robot_starts : (n, 3) initial ``[x, y, theta]`` of the robots.
+    shapes : one convex outline (v_i, 2) per part, in its frame, centroid at the origin
+        (``config.geometry.part_outline``), or None: all ``diamond``.
+    densities : one density per part, or None: all ``physics.part_density``.
     """
 
     box: tuple[float, float, float, float] = THESIS_BOX
@@ -157,10 +162,22 @@ class AssemblyLayout:
     robot_starts: tuple[tuple[float, float, float], ...] = tuple(
         (-6.0 + 2.0 * i, 3.0, 0.0) for i in range(6)
     )
+    shapes: tuple[tuple[tuple[float, float], ...], ...] | None = None
+    densities: tuple[float, ...] | None = None
+
+    def __post_init__(self) -> None:
+        k = len(self.part_starts)
+        for name, values in (("shapes", self.shapes), ("densities", self.densities)):
+            if values is not None and len(values) != k:
+                raise ValueError(f"{name} has {len(values)} entries for {k} parts")
 
     @property
     def n_robots(self) -> int:
         return len(self.robot_starts)
+
+    def outline(self, i: int) -> tuple[tuple[float, float], ...]:
+        """Part i's outline in its frame."""
+        return self.shapes[i] if self.shapes is not None else self.diamond
 
 
 def _add_friction_joints(space: pymunk.Space, body: pymunk.Body, friction: float) -> None:
@@ -207,11 +224,14 @@ class AssemblyWorld:
         self.space = space
         self._add_walls()
         shape_friction = math.sqrt(p.contact_friction)
+        layout = self.layout
         self.parts = tuple(
             self._add_body(
-                pymunk.Poly(None, self.layout.diamond), p.part_density, pose, shape_friction
+                pymunk.Poly(None, layout.outline(i)),
+                layout.densities[i] if layout.densities is not None else p.part_density,
+                pose, shape_friction,
             )
-            for pose in self.layout.part_starts
+            for i, pose in enumerate(layout.part_starts)
         )
         self.robots = tuple(
             self._add_body(

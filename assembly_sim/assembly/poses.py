@@ -1,0 +1,58 @@
+"""Rigid poses ``[x, y, angle]`` in the plane: frames, angle wrapping, pose distances.
+
+A pose places a part frame in the world: a point ``(u, v)`` of the part's own frame is at
+``(x, y) + R(angle) (u, v)`` in the world. Lengths in scenario units, angles in radians.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["pose_distance", "to_local", "to_world", "wrap"]
+
+
+def wrap(angle: float | np.ndarray, period: float = 2.0 * math.pi) -> np.ndarray | float:
+    """``angle`` in ``[-period / 2, period / 2)``, same shape.
+
+    >>> round(float(wrap(3 * math.pi / 2)), 6), round(float(wrap(100.0, 60.0)), 6)
+    (-1.570796, -20.0)
+    """
+    out = (np.asarray(angle, dtype=float) + period / 2) % period - period / 2
+    return float(out) if np.ndim(out) == 0 else out
+
+
+def to_world(pose: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Part-frame ``points`` (..., 2) placed at ``pose`` (3,): world points, same shape.
+
+    >>> to_world(np.array([1.0, 2.0, math.pi / 2]), np.array([1.0, 0.0])).round(12).tolist()
+    [1.0, 3.0]
+    """
+    c, s = math.cos(float(pose[2])), math.sin(float(pose[2]))
+    p = np.asarray(points, dtype=float)
+    return np.stack([pose[0] + c * p[..., 0] - s * p[..., 1],
+                     pose[1] + s * p[..., 0] + c * p[..., 1]], axis=-1)
+
+
+def to_local(pose: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """World ``points`` (..., 2) in the frame of ``pose`` (3,): the inverse of :func:`to_world`.
+
+    >>> to_local(np.array([1.0, 2.0, math.pi / 2]), np.array([1.0, 3.0])).round(12).tolist()
+    [1.0, 0.0]
+    """
+    c, s = math.cos(float(pose[2])), math.sin(float(pose[2]))
+    p = np.asarray(points, dtype=float)
+    dx, dy = p[..., 0] - pose[0], p[..., 1] - pose[1]
+    return np.stack([c * dx + s * dy, -s * dx + c * dy], axis=-1)
+
+
+def pose_distance(a: np.ndarray, b: np.ndarray, radius: float) -> float:
+    """``|position difference| + radius |angle difference|`` [length]: how far a point
+    ``radius`` from the part's centre moves between the two poses, at most.
+
+    >>> pose_distance(np.array([0.0, 0.0, 0.0]), np.array([3.0, 4.0, 0.5]), 2.0)
+    6.0
+    """
+    return float(math.hypot(b[0] - a[0], b[1] - a[1])
+                 + radius * abs(float(wrap(b[2] - a[2]))))

@@ -1,0 +1,577 @@
+"""Closed-loop execution: a goal source that follows the parts and re-plans when they stray.
+
+:class:`Supervisor` is a :class:`core.contracts.GoalSource`. It only chooses goals: the
+ensemble policy still sends one global command per stage, each robot scaled by its own
+eps, and the plant executes it as before. Each control step it reads the part poses and
+runs the scenario's goal phases (``config.goalspec``) as a sequence:
+
+- a phase without anchored segments runs for its nominal length (``until`` minus the
+  previous ``until``, in goal steps) from where the goals are, exactly as the open-loop
+  plan (``goals.trajectory``), so a plan's leading path phases are the hand-written ones;
+- an *approach* phase (anchors, none pushing) sends each anchored robot to its anchor,
+  round its part (``anchors.detour``); it ends when every one is within
+  ``supervisor.arrive`` of it;
+- a *push* phase: each pushed part is pursued along its route (``GoalPhase.routes``, from
+  the part's pose when the phase starts) or straight to its target. Each control step the
+  pose ``lookahead`` along the route from the part's closest pose is the aim; the part's
+  pose stepped ``lead`` towards it places the pushing robots' goals (their anchors on the
+  stepped part): a robot's error is the push, and a part that turns or lags is pushed
+  back towards its route by the same rule. The phase ends when every pushed part is
+  within ``route_tol`` of its route's end;
+- a *settle* phase (``settle = true``) pushes the parts into their targets re-fitted to
+  where they are (:meth:`targets.Targets.poses` with ``fitted``): a hexagon closes where
+  its parts meet. When every target is met the goals freeze (the robots stop).
+
+Re-plans, each recorded with its control step and reason (:meth:`Supervisor.report`):
+
+- *re-approach*: a pushing robot farther than ``lost`` from its anchor, or ``lost_side``
+  behind its edge's line (it slid round a corner), has lost its part; that part's robots
+  go back to their anchors ``standoff`` out, round the part, while every other part
+  holds; then they push again;
+- *repeat*: a phase past its deadline (``until`` minus the previous ``until``, counted
+  from the phase's start) with its robots not arrived or its parts not through is
+  extended by its own length, at most ``max_repeats`` times (then *give up*: the plan
+  moves on);
+- *settle again*: a settled assembly whose targets are no longer met is pushed again.
+
+Between re-plans the pushes are held back, not re-planned: a part more than ``sync``
+route legs ahead of the slowest pushed part holds (the plan's choreography, e.g. the
+middle diamond waits for the outer ones), and no goal is farther than ``step_limit`` from
+its robot (a bounded error keeps the ensemble's translation, and every robot's impulse
+noise with it, small). Everything is a function of the observed poses and the eps belief:
+the same seed gives the same re-plans.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..config.goalspec import GoalPhase, GoalSegment
+from ..config.parts import Supervisor as SupervisorSpec
+from ..core.contracts import EpsilonBelief, Poses
+from ..goals.tracking import segment_of
+from .anchors import AnchorFrame, detour
+from .poses import pose_distance, to_world, wrap
+from .targets import Targets
+
+__all__ = ["Route", "Supervisor"]
+
+
+class Route:
+    """A part's path through poses ``[x, y, angle]`` (m, 3) and its pursuit.
+
+    Lengths along it add ``radius x |angle change|`` to the distance moved (the pose
+    metric of ``assembly.poses``); progress (:attr:`s`) only goes forward.
+    """
+
+    def __init__(self, poses: np.ndarray, radius: float) -> None:
+        self.poses = np.asarray(poses, dtype=float)
+        self.radius = float(radius)
+        legs = np.diff(self.poses, axis=0)
+        length = np.hypot(legs[:, 0], legs[:, 1]) + self.radius * np.abs(legs[:, 2])
+        self.ends = np.concatenate([[0.0], np.cumsum(length)])
+        self.s = 0.0
+
+    @property
+    def length(self) -> float:
+        return float(self.ends[-1])
+
+    @property
+    def remaining(self) -> float:
+        return self.length - self.s
+
+    @property
+    def legs(self) -> int:
+        return len(self.poses) - 1
+
+    def point(self, s: float) -> np.ndarray:
+        """The pose at route length ``s`` (clamped to the route)."""
+        if self.legs == 0:
+            return self.poses[0].copy()
+        s = min(max(s, 0.0), self.length)
+        a = min(int(np.searchsorted(self.ends, s, side="right")) - 1, self.legs - 1)
+        span = self.ends[a + 1] - self.ends[a]
+        t = (s - self.ends[a]) / span if span > 0 else 1.0
+        return self.poses[a] + t * (self.poses[a + 1] - self.poses[a])
+
+    def tau(self) -> float:
+        """Progress in legs: the leg index plus the fraction of it done."""
+        if self.legs == 0:
+            return 0.0
+        a = min(int(np.searchsorted(self.ends, self.s, side="right")) - 1, self.legs - 1)
+        span = self.ends[a + 1] - self.ends[a]
+        return a + ((self.s - self.ends[a]) / span if span > 0 else 1.0)
+
+    def advance(self, pose: np.ndarray, window: float) -> None:
+        """Move the progress to the route pose closest to ``pose``, searching at most
+        ``window`` ahead of where it was."""
+        if self.legs == 0:
+            return
+        weight = np.array([1.0, 1.0, self.radius])
+        best = (math.inf, self.s)
+        for a in range(self.legs):
+            if self.ends[a + 1] < self.s:
+                continue
+            start, leg = self.poses[a], self.poses[a + 1] - self.poses[a]
+            span = self.ends[a + 1] - self.ends[a]
+            den = float(np.dot(leg * weight, leg * weight))
+            t = float(np.clip(np.dot((pose - start) * weight, leg * weight) / den, 0.0, 1.0)) \
+                if den > 0 else 1.0
+            s = self.ends[a] + t * span
+            if s < self.s:
+                t, s = ((self.s - self.ends[a]) / span if span > 0 else 1.0), self.s
+            if s > self.s + window:
+                break
+            here = start + t * leg
+            d = math.hypot(pose[0] - here[0], pose[1] - here[1]) + \
+                self.radius * abs(pose[2] - here[2])
+            if d < best[0]:
+                best = (d, s)
+        self.s = best[1]
+
+
+@dataclass
+class _Team:
+    """The robots pushing one part in a push phase, and what they do now."""
+
+    part: int
+    robots: list[int]
+    anchors: list[AnchorFrame]
+    radius: float
+    route: Route | None = None
+    offset: float = 0.0          # route angle = part angle + offset (its symmetry's choice)
+    pushes: bool = True          # False: its robots only follow their anchors
+    mode: str = "push"           # "push" or "approach" (re-approach)
+
+
+@dataclass
+class _Event:
+    step: int
+    phase: int
+    kind: str
+    reason: str
+    part: int | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"step": self.step, "phase": self.phase, "kind": self.kind}
+        if self.part is not None:
+            out["part"] = self.part
+        out["reason"] = self.reason
+        return out
+
+
+#: events that are re-plans (the others only report)
+REPLANS = ("re-approach", "repeat", "give up", "settle again")
+
+
+@dataclass
+class _PhaseState:
+    index: int
+    began: int                   # control step the phase started
+    start: np.ndarray            # goals when it started (n, 2)
+    deadline: int                # control step of its deadline
+    repeats: int = 0
+    teams: list[_Team] = field(default_factory=list)
+    settled: bool = False
+    frozen: np.ndarray | None = None
+
+
+class Supervisor:
+    """Run goal phases closed-loop on observed part poses (see the module docstring).
+
+    Parameters
+    ----------
+    phases : the scenario's goal phases (``until`` in goal steps).
+    start : (n, 2) the goals at step 0 (``goal.points``).
+    per : goal steps per control step (``physics.goal_steps_per_control_step``).
+    parts : returns the part poses (k, 3) now.
+    robots : returns the robot poses now (used when ``at`` is given none).
+    outlines : each part's convex outline (v, 2) in its frame.
+    targets : the parts' targets (push phases without routes, settle phases).
+    spec : the thresholds (``[supervisor]``).
+    belief : the policy's eps belief (leads scale with ``1 / eps``).
+    robot_radius : [length], for the ways round parts.
+    phase_start : ``physics.phase_start`` for path phases (``"last_goal"`` or
+        ``"segment_end"``).
+    references : (k,) each part's plan angle [rad] (its start angle): a part whose outline
+        is symmetric is taken in the equivalent frame nearest to it, once, when the first
+        anchored phase starts, so anchors stay on the side the plan put them on.
+    """
+
+    def __init__(self, phases: Sequence[GoalPhase], start: np.ndarray, per: int,
+                 parts: Callable[[], np.ndarray], robots: Callable[[], Poses],
+                 outlines: Sequence[np.ndarray], targets: Targets, spec: SupervisorSpec,
+                 belief: EpsilonBelief, robot_radius: float,
+                 phase_start: str = "last_goal",
+                 references: Sequence[float] | None = None) -> None:
+        self.phases = tuple(phases)
+        self.per = int(per)
+        self.parts_now, self.robots_now = parts, robots
+        self.outlines = [np.asarray(o, dtype=float) for o in outlines]
+        self.targets, self.spec, self.belief = targets, spec, belief
+        self.robot_radius = float(robot_radius)
+        self.last_goal = phase_start == "last_goal"
+        self.cache: dict[int, np.ndarray] = {}
+        self.events: list[_Event] = []
+        self.timeline: list[dict[str, Any]] = []
+        self.replans = 0
+        self._phase_at: dict[int, int] = {}
+        self._start = np.array(start, dtype=float)
+        self._state: _PhaseState | None = None
+        self._done = not self.phases
+        self._last = -1
+        self._references = None if references is None else [float(a) for a in references]
+        self._flip: dict[int, float] = {}
+
+    # -- the GoalSource ---------------------------------------------------------------
+
+    def at(self, step: int, poses: Poses | None = None) -> np.ndarray:
+        """The goals (n, 2) of control step ``step``; evaluated once per step, in order
+        (a step asked for again gets the same goals)."""
+        if step in self.cache:
+            return self.cache[step]
+        if step < self._last:  # asked for a past step never evaluated: the nearest before
+            earlier = max((k for k in self.cache if k <= step), default=min(self.cache))
+            return self.cache[earlier]
+        x, y, _ = poses if poses is not None else self.robots_now()
+        robots = np.column_stack([np.asarray(x, dtype=float), np.asarray(y, dtype=float)])
+        goals = self._evaluate(step, robots)
+        goals.flags.writeable = False
+        self.cache[step] = goals
+        self._phase_at[step] = self.phase_number
+        self._last = step
+        return goals
+
+    @property
+    def phase_number(self) -> int:
+        """The current phase, 1-based (the last one once all have run)."""
+        if self._state is None:
+            return 1 if not self._done else max(len(self.phases), 1)
+        return self._state.index + 1
+
+    def snapshot(self, step: int) -> dict[str, np.ndarray]:
+        """What the renderer's label shows for control step ``step``."""
+        return {"phase": np.array(self._phase_at.get(step, self.phase_number)),
+                "replans": np.array(sum(1 for e in self.events
+                                        if e.kind in REPLANS and e.step <= step))}
+
+    def report(self) -> dict[str, Any]:
+        """The summary's ``supervisor`` block: re-plans and the phases' timeline."""
+        timeline = list(self.timeline)
+        if self._state is not None:
+            timeline.append({"phase": self._state.index + 1, "began": self._state.began,
+                             "ended": None, "how": "running"})
+        return {"replans": self.replans,
+                "events": [e.to_dict() for e in self.events],
+                "phases": timeline}
+
+    # -- phases -----------------------------------------------------------------------
+
+    def _duration(self, index: int) -> int:
+        """The nominal length of phase ``index`` [goal steps]."""
+        previous = self.phases[index - 1].until if index else 0
+        return self.phases[index].until - previous
+
+    def _begin(self, index: int, step: int, start: np.ndarray, robots: np.ndarray) -> None:
+        phase = self.phases[index]
+        control_steps = math.ceil(self._duration(index) / self.per)
+        state = _PhaseState(index, step, start.copy(), step + control_steps)
+        if phase.anchored:
+            state.teams = self._teams(phase, robots)
+        self._state = state
+
+    def _finish(self, step: int, how: str, goals: np.ndarray) -> None:
+        state = self._state
+        assert state is not None
+        self.timeline.append({"phase": state.index + 1, "began": state.began,
+                              "ended": step, "how": how})
+        nxt = state.index + 1
+        start = self._end_points(state, goals)
+        if nxt >= len(self.phases):
+            self._state, self._done = None, True
+            self._final = start
+            return
+        self._begin(nxt, step, start, self._robots)
+
+    def _end_points(self, state: _PhaseState, goals: np.ndarray) -> np.ndarray:
+        """Where the next phase's path segments start."""
+        phase = self.phases[state.index]
+        if phase.anchored:
+            return goals.copy()
+        duration = self._duration(state.index)
+        s = 1.0 if not self.last_goal else (duration - 1) / duration
+        return self._path(phase, state.start, s)
+
+    def _path(self, phase: GoalPhase, start: np.ndarray, s: float,
+              only: Sequence[int] | None = None) -> np.ndarray:
+        out = start.copy()
+        for i, spec in enumerate(phase.segments):
+            if spec.anchor is None and (only is None or i in only):
+                out[i] = segment_of(spec).at(start[i], np.array([s]))[0]
+        return out
+
+    def _evaluate(self, step: int, robots: np.ndarray) -> np.ndarray:
+        self._robots = robots
+        if self._state is None and not self._done:
+            self._begin(0, step, self._start, robots)
+        for _ in range(len(self.phases) + 1):  # phases that end at once hand on at once
+            state = self._state
+            if state is None:
+                return self._final.copy()
+            phase = self.phases[state.index]
+            if not phase.anchored:
+                j = self.per * (step - state.began)
+                duration = self._duration(state.index)
+                if j >= duration:
+                    self._finish(step, "elapsed", self._path(phase, state.start, 1.0))
+                    continue
+                return self._path(phase, state.start, j / duration)
+            goals, finished = self._anchored(step, phase, state, robots)
+            if finished is not None:
+                self._finish(step, finished, goals)
+                continue
+            return goals
+        raise AssertionError("phases did not hand on")  # pragma: no cover
+
+    # -- anchored phases --------------------------------------------------------------
+
+    def _plan_poses(self) -> np.ndarray:
+        """The part poses now, each angle in the part's plan frame (see ``references``)."""
+        parts = np.array(self.parts_now(), dtype=float)
+        for j in range(len(parts)):
+            if j not in self._flip:
+                period = 2.0 * math.pi / self.targets.symmetry[j]
+                ref = self._references[j] if self._references is not None else parts[j, 2]
+                # the multiple of the symmetry's period that brings the angle nearest ref
+                turn = round((ref - parts[j, 2]) / period)
+                self._flip[j] = turn * period
+            parts[j, 2] += self._flip[j]
+        return parts
+
+    def _teams(self, phase: GoalPhase, robots: np.ndarray) -> list[_Team]:
+        parts = self._plan_poses()
+        teams: dict[int, _Team] = {}
+        for i, spec in enumerate(phase.segments):
+            anchor = spec.anchor
+            if anchor is None:
+                continue
+            frame = AnchorFrame.of(self.outlines[anchor.part], anchor.point)
+            team = teams.setdefault(anchor.part, _Team(anchor.part, [], [], 0.0))
+            team.robots.append(i)
+            team.anchors.append(frame)
+        routes = {r.part: r for r in phase.routes}
+        for j, team in teams.items():
+            team.radius = self.spec.angle_radius or max(
+                float(np.linalg.norm(f.point)) for f in team.anchors)
+            # a part with any pushing anchor is pushed by all its anchored robots
+            team.pushes = any(phase.segments[i].anchor.push for i in team.robots)  # type: ignore[union-attr]
+            if team.pushes and not phase.settle:
+                team.route, team.offset = self._route(j, parts[j], routes.get(j), parts, team)
+            team.mode = "push" if team.pushes else "approach"
+        return [teams[j] for j in sorted(teams)]
+
+    def _route(self, j: int, pose: np.ndarray, spec: Any, parts: np.ndarray,
+               team: _Team) -> tuple[Route, float]:
+        if spec is not None:
+            waypoints = np.array(spec.poses, dtype=float)
+        else:
+            waypoints = self.targets.poses(parts)[j][None]
+        # The route starts where the part is, at the angle the plan wants there (the route's
+        # first): a part that turned off the plan is turned back before it is carried on.
+        # The route's angles are the plan frame's, unwrapped: the turn nearest its first.
+        angle = waypoints[0, 2] + float(wrap(pose[2] - waypoints[0, 2]))
+        here = np.array([pose[0], pose[1], waypoints[0, 2]])
+        return Route(np.vstack([here, waypoints]), team.radius), angle - float(pose[2])
+
+    def _event(self, step: int, kind: str, reason: str, part: int | None = None) -> None:
+        assert self._state is not None
+        self.events.append(_Event(step, self._state.index + 1, kind, reason, part))
+        if kind in REPLANS:
+            self.replans += 1
+
+    def _anchored(self, step: int, phase: GoalPhase, state: _PhaseState,
+                  robots: np.ndarray) -> tuple[np.ndarray, str | None]:
+        spec = self.spec
+        parts = self._plan_poses()
+        # robots of this phase that follow no part run its path segments over the deadline
+        span = max(state.deadline - state.began, 1)
+        goals = self._path(phase, state.start, min((step - state.began) / span, 1.0))
+        if state.frozen is not None:
+            ok, why = self.targets.met(parts)
+            if ok:
+                return state.frozen.copy(), None
+            state.frozen, state.settled = None, False
+            self._event(step, "settle again", why)
+        if not any(t.pushes for t in state.teams):
+            if self._approach(state.teams, parts, robots, goals, stand=None):
+                return self._limited(goals, robots), "arrived"
+        elif self._push(step, phase, state, parts, robots, goals):
+            if not phase.settle:
+                return self._limited(goals, robots), "through"
+            if state.index + 1 < len(self.phases):
+                return self._limited(goals, robots), "settled"
+            self._event(step, "done", "every target met")
+            state.settled = True
+            state.frozen = robots.copy()
+            state.frozen.flags.writeable = False
+            return state.frozen.copy(), None
+        goals = self._limited(goals, robots)
+        if step >= state.deadline:
+            why = self._behind(phase, state, parts, robots)
+            if state.repeats < spec.max_repeats:
+                state.repeats += 1
+                state.deadline = step + math.ceil(self._duration(state.index) / self.per)
+                self._event(step, "repeat", why)
+            elif state.index + 1 < len(self.phases):
+                self._event(step, "give up", why)
+                return goals, "gave up"
+        return goals, None
+
+    def _limited(self, goals: np.ndarray, robots: np.ndarray) -> np.ndarray:
+        """No goal farther than ``step_limit`` from its robot."""
+        limit = self.spec.step_limit
+        if not math.isfinite(limit):
+            return goals
+        d = goals - robots
+        n = np.hypot(d[:, 0], d[:, 1])
+        scale = np.minimum(1.0, limit / np.maximum(n, 1e-12))
+        return robots + d * scale[:, None]
+
+    def _approach(self, teams: list[_Team], parts: np.ndarray, robots: np.ndarray,
+                  goals: np.ndarray, stand: float | None) -> bool:
+        """Anchored robots go to their anchors (``standoff`` out, or ``stand``), round the
+        part; True once every one is within ``arrive``."""
+        arrived = True
+        phase = self.phases[self._state.index] if self._state is not None else None
+        for team in teams:
+            pose, outline = parts[team.part], self.outlines[team.part]
+            for i, frame in zip(team.robots, team.anchors, strict=True):
+                out = stand if stand is not None else \
+                    phase.segments[i].anchor.standoff  # type: ignore[union-attr]
+                aim = to_world(pose, frame.offset(out))
+                if float(np.linalg.norm(robots[i] - aim)) >= self.spec.arrive:
+                    arrived = False
+                goals[i] = detour(robots[i], aim, pose, outline, self.robot_radius,
+                                  self.spec.clearance)
+        return arrived
+
+    def _aims(self, teams: list[_Team], phase: GoalPhase, parts: np.ndarray
+              ) -> dict[int, tuple[np.ndarray, float]]:
+        """Per pushed part: the pose it is pushed towards now, and the remaining way."""
+        spec = self.spec
+        fitted = self._fitted(parts) if phase.settle else {}
+        out = {}
+        for team in teams:
+            pose = parts[team.part]
+            if team.route is not None:
+                here = np.array([pose[0], pose[1], pose[2] + team.offset])
+                team.route.advance(here, spec.window)
+                aim = team.route.point(team.route.s + spec.lookahead)
+                aim[2] -= team.offset
+                out[team.part] = (aim, team.route.remaining)
+            else:
+                aim = fitted[team.part]
+                out[team.part] = (aim, pose_distance(pose, aim, team.radius))
+        return out
+
+    def _fitted(self, parts: np.ndarray) -> dict[int, np.ndarray]:
+        """The targets re-fitted to where the parts are, in the plan frames."""
+        raw = parts.copy()
+        for j, flip in self._flip.items():
+            raw[j, 2] -= flip
+        out = {}
+        for j, aim in self.targets.poses(raw, fitted=True).items():
+            aim = aim.copy()
+            aim[2] += self._flip.get(j, 0.0)
+            out[j] = aim
+        return out
+
+    def _push(self, step: int, phase: GoalPhase, state: _PhaseState, parts: np.ndarray,
+              robots: np.ndarray, goals: np.ndarray) -> bool:
+        """Goals of a push or settle phase; True when it is through."""
+        spec = self.spec
+        eps = np.asarray(self.belief.estimate, dtype=float).reshape(-1)
+        followers = [t for t in state.teams if not t.pushes]
+        self._approach(followers, parts, robots, goals, stand=None)
+        movers = [t for t in state.teams if t.pushes]
+        # lost contact: the part's robots re-approach
+        for team in movers:
+            pose = parts[team.part]
+            if team.mode == "push":
+                for i, frame in zip(team.robots, team.anchors, strict=True):
+                    far, side = frame.distance(pose, robots[i]), frame.side(pose, robots[i])
+                    if far > spec.lost or side < -spec.lost_side:
+                        what = (f"{far:.2f} from its anchor" if far > spec.lost
+                                else f"{-side:.2f} behind its edge")
+                        self._event(step, "re-approach", f"robot {i} lost part {team.part} "
+                                    f"({what})", team.part)
+                        team.mode = "approach"
+                        break
+            elif team.mode == "approach":
+                if all(float(np.linalg.norm(robots[i] - to_world(pose, f.offset(spec.standoff))))
+                       < spec.arrive for i, f in zip(team.robots, team.anchors, strict=True)):
+                    team.mode = "push"
+        aims = self._aims(movers, phase, parts)
+        if phase.settle:
+            through = self.targets.met(parts, spec.settle_margin)[0]
+        else:
+            through = all(aims[t.part][1] <= spec.route_tol for t in movers)
+        if through:
+            for team in movers:
+                self._hold(team, parts, goals)
+            return True
+        approaching = [t for t in movers if t.mode == "approach"]
+        self._approach(approaching, parts, robots, goals, stand=spec.standoff)
+        routed = [t for t in movers if t.route is not None]
+        slowest = min((t.route.tau() for t in routed), default=0.0)  # type: ignore[union-attr]
+        for team in movers:
+            if team.mode == "approach":
+                continue
+            aim, remaining = aims[team.part]
+            ahead = team.route is not None and team.route.tau() > slowest + spec.sync
+            if approaching or ahead:
+                self._hold(team, parts, goals)
+                continue
+            lead = min(spec.lead, max(spec.lead_min, spec.lead_gain * remaining))
+            pose = parts[team.part]
+            dxy = aim[:2] - pose[:2]
+            dth = float(aim[2] - pose[2])
+            dist = max(float(np.hypot(*dxy)), team.radius * abs(dth))
+            f = min(1.0, lead / max(dist, 1e-12))
+            stepped = np.array([pose[0] + f * dxy[0], pose[1] + f * dxy[1], pose[2] + f * dth])
+            for i, frame in zip(team.robots, team.anchors, strict=True):
+                here = to_world(pose, frame.point)
+                there = to_world(stepped, frame.point)
+                goals[i] = here + (there - here) * (1.0 / eps[i]) ** spec.lead_eps_power
+        return False
+
+    def _hold(self, team: _Team, parts: np.ndarray, goals: np.ndarray) -> None:
+        pose = parts[team.part]
+        for i, frame in zip(team.robots, team.anchors, strict=True):
+            goals[i] = to_world(pose, frame.offset(self.spec.backoff))
+
+    def _behind(self, phase: GoalPhase, state: _PhaseState, parts: np.ndarray,
+                robots: np.ndarray) -> str:
+        """Why a phase is past its deadline, in words."""
+        if phase.settle:
+            return self.targets.met(parts, self.spec.settle_margin)[1]
+        worst: tuple[float, str] = (-1.0, "")
+        for team in state.teams:
+            if team.pushes and team.route is not None:
+                if team.route.remaining > worst[0]:
+                    worst = (team.route.remaining, f"part {team.part} is "
+                             f"{team.route.remaining:.2f} from its route's end")
+            else:
+                for i, frame in zip(team.robots, team.anchors, strict=True):
+                    seg: GoalSegment = phase.segments[i]
+                    stand = seg.anchor.standoff if seg.anchor is not None else 0.0
+                    gap = float(np.linalg.norm(robots[i] - to_world(parts[team.part],
+                                                                     frame.offset(stand))))
+                    if gap > worst[0]:
+                        worst = (gap, f"robot {i} is {gap:.2f} from its anchor")
+        return worst[1] or "not through"

@@ -1,0 +1,226 @@
+"""Where the parts should end up, and how close they are: the summary's ``assembly`` block.
+
+:class:`Targets` collects a physics scenario's targets: per-part target poses
+(``parts[i].target``) and group targets (``[[targets]]``; three demo diamonds without any
+target are judged as a hexagon anywhere, as the thesis demo). :meth:`Targets.report` gives
+the ``assembly`` block of every physics run that has targets:
+
+- ``parts``: per targeted part, its ``target`` pose, ``position_error`` [length] and
+  ``angle_error_deg`` (modulo the outline's own ``symmetry``: a diamond looks the same
+  after a half turn), ``success`` (within the part's ``position_tol`` and
+  ``angle_tol_deg``; a grouped part inherits its group's), and ``group``;
+- ``groups``: per group its numbers; a hexagon: ``corner_spread`` and
+  ``orientation_error_deg`` (the shape, against ``physics.spread_tol`` /
+  ``physics.angle_tol_deg``), ``meeting_point``, and with a placement ``centre_error``
+  [length] and ``rotation_error_deg`` (modulo 120) against ``position_tol`` /
+  ``rotation_tol_deg``. Its parts take the slots that fit them best;
+- ``success``: every group and every individually targeted part succeeds;
+- the special case: with exactly one hexagon group, its ``corner_spread``,
+  ``orientation_error_deg``, ``meeting_point``, ``spread_tol`` and ``angle_tol_deg`` also
+  at the top level, as before.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..config.geometry import is_hexagon_diamond, rotational_symmetry
+from ..config.parts import Part, Target
+from .hexagon import assembly_score, fitted_placement, slot_poses
+from .poses import wrap
+
+__all__ = ["GroupGoal", "PartGoal", "Targets"]
+
+Outline = tuple[tuple[float, float], ...]
+
+
+@dataclass(frozen=True)
+class PartGoal:
+    """One part's own target pose and tolerances."""
+
+    part: int
+    pose: tuple[float, float, float]
+    position_tol: float
+    angle_tol_deg: float
+
+
+@dataclass(frozen=True)
+class GroupGoal:
+    """A group target, tolerances resolved (angles in degrees)."""
+
+    kind: str
+    parts: tuple[int, ...]
+    half_diagonal: float
+    centre: tuple[float, float] | None
+    rotation_deg: float | None
+    position_tol: float
+    rotation_tol_deg: float
+    spread_tol: float
+    angle_tol_deg: float
+
+
+def _angle_error_deg(angle: float, target: float, symmetry: int) -> float:
+    return abs(float(wrap(math.degrees(angle - target), 360.0 / symmetry)))
+
+
+class Targets:
+    """The targets of a physics scenario's parts (see the module docstring).
+
+    Parameters
+    ----------
+    parts : the scenario's parts (``config.parts.scenario_parts``).
+    outlines : their outlines in the part frame (``config.geometry.part_outline``).
+    groups : the ``[[targets]]`` entries.
+    spread_tol, angle_tol_deg : the hexagon's shape thresholds (``physics.*``).
+    """
+
+    def __init__(self, parts: tuple[Part, ...], outlines: list[Outline],
+                 groups: tuple[Target, ...], spread_tol: float, angle_tol_deg: float) -> None:
+        self.symmetry = tuple(rotational_symmetry(o) for o in outlines)
+        self.singles = tuple(PartGoal(j, p.target, p.position_tol, p.angle_tol_deg)
+                             for j, p in enumerate(parts) if p.target is not None)
+        if not groups and not self.singles and len(parts) == 3 and all(
+                is_hexagon_diamond(o) for o in outlines) and len(set(outlines)) == 1:
+            groups = (Target(kind="hexagon", parts=(0, 1, 2)),)  # the thesis demo's hexagon
+        self.groups = tuple(
+            GroupGoal(g.kind, tuple(g.parts), float(outlines[g.parts[0]][3][1]),
+                      g.centre, g.rotation_deg,
+                      g.position_tol, g.rotation_tol_deg, spread_tol, angle_tol_deg)
+            for g in groups)
+
+    def __bool__(self) -> bool:
+        return bool(self.singles or self.groups)
+
+    # -- target poses -----------------------------------------------------------------
+
+    def poses(self, parts: np.ndarray, fitted: bool = False) -> dict[int, np.ndarray]:
+        """Each targeted part's target pose ``[x, y, angle]`` (3,) now.
+
+        A group's slots are placed as its target says (``fitted``: where its parts are,
+        :func:`hexagon.fitted_placement`, also when it gives no placement), each part in
+        the slot that fits it best. Angles are the equivalents, modulo the part's
+        symmetry, nearest to the part's own.
+        """
+        parts = np.asarray(parts, dtype=float)
+        out = {g.part: self._near(parts[g.part], np.array(g.pose), g.part)
+               for g in self.singles}
+        for group in self.groups:
+            out.update(self._slots(group, parts, fitted)[0])
+        return out
+
+    def _near(self, pose: np.ndarray, target: np.ndarray, j: int) -> np.ndarray:
+        out = target.astype(float).copy()
+        period = 2.0 * math.pi / self.symmetry[j]
+        out[2] = pose[2] + float(wrap(out[2] - pose[2], period))
+        return out
+
+    def _slots(self, group: GroupGoal, parts: np.ndarray, fitted: bool
+               ) -> tuple[dict[int, np.ndarray], tuple[float, float], float]:
+        mine = parts[list(group.parts)]
+        if fitted or group.centre is None:
+            centre, rotation, slots = fitted_placement(mine, group.half_diagonal)
+            return ({j: slots[i] for i, j in enumerate(group.parts)}, centre, rotation)
+        rotation = math.radians(group.rotation_deg) if group.rotation_deg is not None else \
+            fitted_placement(mine, group.half_diagonal)[1]
+        slots = slot_poses(group.centre, rotation, group.half_diagonal)
+        best: tuple[float, tuple[int, ...]] | None = None
+        for order in itertools.permutations(range(len(group.parts))):
+            cost = float(np.hypot(*(mine[:, :2] - slots[list(order), :2]).T).sum())
+            if best is None or cost < best[0]:
+                best = (cost, order)
+        assert best is not None
+        out = {j: self._near(parts[j], slots[best[1][i]], j) for i, j in enumerate(group.parts)}
+        return out, group.centre, rotation
+
+    # -- the summary's assembly block -------------------------------------------------
+
+    def report(self, parts: np.ndarray, scale: float = 1.0) -> dict[str, Any]:
+        """The ``assembly`` block for final part poses ``parts`` (k, 3) (module docstring);
+        ``scale`` multiplies every tolerance (the supervisor settles within a margin)."""
+        parts = np.asarray(parts, dtype=float)
+        rows: dict[int, dict[str, Any]] = {}
+        for goal in self.singles:
+            rows[goal.part] = self._row(parts, goal.part, np.array(goal.pose), None)
+            row = rows[goal.part]
+            row["success"] = bool(row["position_error"] <= scale * goal.position_tol
+                                  and row["angle_error_deg"] <= scale * goal.angle_tol_deg)
+            row["position_tol"], row["angle_tol_deg"] = goal.position_tol, goal.angle_tol_deg
+        groups = []
+        for g, group in enumerate(self.groups):
+            block = self._group(group, parts, scale)
+            slots = block.pop("slots")
+            for j in group.parts:
+                rows[j] = self._row(parts, j, slots[j], g)
+                rows[j]["success"] = block["success"]
+            groups.append(block)
+        out: dict[str, Any] = {
+            "success": bool(all(r["success"] for r in rows.values())),
+            "parts": [rows[j] for j in sorted(rows)],
+            "groups": groups,
+        }
+        if len(groups) == 1 and groups[0]["kind"] == "hexagon":
+            for key in ("corner_spread", "orientation_error_deg", "meeting_point",
+                        "spread_tol", "angle_tol_deg"):
+                out[key] = groups[0][key]
+        return out
+
+    def _row(self, parts: np.ndarray, j: int, target: np.ndarray,
+             group: int | None) -> dict[str, Any]:
+        x, y, a = (float(v) for v in parts[j])
+        return {
+            "part": j,
+            "target": [float(v) for v in target],
+            "position_error": float(math.hypot(x - target[0], y - target[1])),
+            "angle_error_deg": _angle_error_deg(a, float(target[2]), self.symmetry[j]),
+            "symmetry": self.symmetry[j],
+            "group": group,
+        }
+
+    def _group(self, group: GroupGoal, parts: np.ndarray, scale: float) -> dict[str, Any]:
+        mine = parts[list(group.parts)]
+        score = assembly_score(mine, scale * group.spread_tol, scale * group.angle_tol_deg,
+                               group.half_diagonal)
+        slots, centre, rotation = self._slots(group, parts, fitted=False)
+        block: dict[str, Any] = {"kind": group.kind, "parts": list(group.parts),
+                                 **score.to_dict(), "formed": score.success}
+        success = score.success
+        if group.centre is not None:
+            error = float(math.hypot(score.meeting_point[0] - group.centre[0],
+                                     score.meeting_point[1] - group.centre[1]))
+            block.update(centre=list(group.centre), centre_error=error,
+                         position_tol=group.position_tol)
+            success = success and error <= scale * group.position_tol
+        if group.rotation_deg is not None:
+            fitted = fitted_placement(mine, group.half_diagonal)[1]
+            error = abs(float(wrap(math.degrees(fitted) - group.rotation_deg, 120.0)))
+            block.update(rotation_deg=group.rotation_deg, rotation_error_deg=error,
+                         rotation_tol_deg=group.rotation_tol_deg)
+            success = success and error <= scale * group.rotation_tol_deg
+        block["success"] = bool(success)
+        block["slots"] = slots
+        return block
+
+    def met(self, parts: np.ndarray, scale: float = 1.0) -> tuple[bool, str]:
+        """Whether ``parts`` meet every target (each tolerance times ``scale``), and if
+        not, the worst miss in words."""
+        report = self.report(parts, scale)
+        if report["success"]:
+            return True, "every target met"
+        for group in report["groups"]:
+            if not group["formed"]:
+                return False, (f"{group['kind']} of parts {group['parts']} not formed: corner "
+                               f"spread {group['corner_spread']:.2f} (<= {group['spread_tol']:g}"
+                               f"), orientation error {group['orientation_error_deg']:.1f} deg")
+            if not group["success"]:
+                return False, (f"{group['kind']} of parts {group['parts']} misplaced: centre "
+                               f"{group.get('centre_error', 0.0):.2f} off, rotation "
+                               f"{group.get('rotation_error_deg', 0.0):.1f} deg off")
+        worst = max((r for r in report["parts"] if not r["success"]),
+                    key=lambda r: r["position_error"])
+        return False, (f"part {worst['part']} is {worst['position_error']:.2f} from its target"
+                       f" ({worst['angle_error_deg']:.1f} deg)")

@@ -10,13 +10,16 @@ History keys read (S pose samples, n robots, k parts):
   ``goal_y`` (S, n) [length, rad];
 - ``error_step``, ``mean_distance`` (E,) the error curve;
 - optional ``parts`` (S, k, 3) part ``[x, y, angle]`` (physics runs), ``time`` (S,)
-  simulated seconds (or ``pose_time``, continuous runs) and ``phase`` (S,) goal-plan
-  phase index, shown in the label.
+  simulated seconds (or ``pose_time``, continuous runs), ``phase`` (S,) goal-plan
+  phase index and ``replans`` (S,) the closed-loop supervisor's re-plans so far, shown
+  in the label.
 
 Summary keys read: ``scenario``, ``engine``, ``steps``, optional ``obstacles``
 (a list of ``{"x", "y", "radius"}`` or ``[x, y, radius]``) and, for physics runs,
 ``world`` = ``{"box": [xmin, ymin, xmax, ymax], "robot_radius": r,
-"part_vertices": [[x, y], ...]}`` (``"diamond"`` is accepted for ``part_vertices``).
+"part_vertices": [[x, y], ...]}`` (``"diamond"`` is accepted for ``part_vertices``),
+optionally with ``"parts_vertices"`` (one outline per part, when parts differ) and
+``"targets"`` (one ``[x, y, angle]`` or null per part: drawn as outlines).
 """
 
 from __future__ import annotations
@@ -37,11 +40,24 @@ _POSE_KEYS = ("pose_step", "x", "y", "theta", "goal_x", "goal_y")
 
 @dataclass(frozen=True)
 class World:
-    """The physics box, robot radius and part outline (body frame), from ``summary["world"]``."""
+    """The physics box, robot radius and part outlines (body frame), from ``summary["world"]``.
+
+    ``outlines`` holds one (v_i, 2) outline per part when the summary lists them (else
+    every part is ``part_vertices``); ``targets`` one ``[x, y, angle]`` (3,) or None per
+    part.
+    """
 
     box: tuple[float, float, float, float]
     robot_radius: float
     part_vertices: np.ndarray
+    outlines: tuple[np.ndarray, ...] | None = None
+    targets: tuple[np.ndarray | None, ...] = ()
+
+    def outline(self, i: int) -> np.ndarray:
+        """Part i's outline in its frame."""
+        if self.outlines is not None and i < len(self.outlines):
+            return self.outlines[i]
+        return self.part_vertices
 
 
 @dataclass(frozen=True)
@@ -64,6 +80,7 @@ class RunView:
     world: World | None
     time: np.ndarray | None
     phase: np.ndarray | None
+    replans: np.ndarray | None = None
 
     @property
     def physics(self) -> bool:
@@ -98,7 +115,7 @@ class RunView:
             parts = np.asarray(parts, dtype=float)
             if parts.ndim != 3 or parts.shape[0] != len(pose_step) or parts.shape[2] != 3:
                 raise ScenarioError(f"history 'parts' has shape {parts.shape}; expected (S, k, 3)")
-        optional = {key: history.get(key) for key in ("time", "phase")}
+        optional = {key: history.get(key) for key in ("time", "phase", "replans")}
         if optional["time"] is None:  # the continuous engine's sample times
             optional["time"] = history.get("pose_time")
         return cls(
@@ -113,6 +130,8 @@ class RunView:
             world=world,
             time=None if optional["time"] is None else np.asarray(optional["time"], float),
             phase=None if optional["phase"] is None else np.asarray(optional["phase"], int),
+            replans=None if optional["replans"] is None else
+            np.asarray(optional["replans"], int),
             **arrays,
         )
 
@@ -133,8 +152,28 @@ def _world(block: Any) -> World:
         raise ScenarioError(f"summary 'world' block is incomplete or malformed ({err})") from None
     if len(box) != 4 or verts.ndim != 2 or verts.shape[1] != 2 or len(verts) < 3:
         raise ScenarioError("summary 'world': expected box [4] and part_vertices [[x, y], ...]")
+    outlines = None
+    if block.get("parts_vertices") is not None:
+        try:
+            outlines = tuple(np.asarray(o, dtype=float) for o in block["parts_vertices"])
+        except (TypeError, ValueError) as err:
+            raise ScenarioError(f"summary 'world': parts_vertices is malformed ({err})") from None
+        if any(o.ndim != 2 or o.shape[1] != 2 or len(o) < 3 for o in outlines):
+            raise ScenarioError("summary 'world': parts_vertices: expected one [[x, y], ...] "
+                                "outline per part")
+    targets: list[np.ndarray | None] = []
+    for t in block.get("targets") or ():
+        try:
+            pose = None if t is None else np.asarray(t, dtype=float)
+        except (TypeError, ValueError):
+            pose = np.zeros(0)
+        if pose is not None and (pose.shape != (3,) or not np.isfinite(pose).all()):
+            raise ScenarioError("summary 'world': targets: expected [x, y, angle] or null per "
+                                "part")
+        targets.append(pose)
     x0, y0, x1, y1 = box
-    return World(box=(x0, y0, x1, y1), robot_radius=radius, part_vertices=verts)
+    return World(box=(x0, y0, x1, y1), robot_radius=radius, part_vertices=verts,
+                 outlines=outlines, targets=tuple(targets))
 
 
 def _obstacles(items: Any) -> np.ndarray:

@@ -64,3 +64,8 @@ class GlyphLabel(PathCollection):
 
     def get_text(self) -> str:
         return self._text
+
+    @property
+    def advance(self) -> float:
+        """The width of one character [pixels] (monospace)."""
+        return float(self._advance)

@@ -35,7 +35,8 @@ class RunState:
 
     ``x``, ``y``, ``theta``, ``goal_x``, ``goal_y`` have shape (n,) [length, rad];
     ``parts`` (k, 3) ``[x, y, angle]`` on plants with parts; ``time`` the simulated
-    seconds and ``phase`` the goal-plan phase where the engine records them.
+    seconds, ``phase`` the goal-plan phase and ``replans`` the closed-loop supervisor's
+    re-plans so far, where the engine records them.
     """
 
     step: int
@@ -47,6 +48,7 @@ class RunState:
     parts: np.ndarray | None = None
     time: float | None = None
     phase: int | None = None
+    replans: int | None = None
 
     @property
     def mean_distance(self) -> float:
@@ -60,7 +62,7 @@ def read_state(run: Run) -> RunState:
     setup = run.setup
     assert setup is not None  # observe() has checked
     snap = setup.snapshot(run.k) if setup.snapshot is not None else {}
-    time, phase = snap.get("time"), snap.get("phase")
+    time, phase, replans = snap.get("time"), snap.get("phase"), snap.get("replans")
     return RunState(
         step=run.k,
         x=np.array(obs.x, dtype=float), y=np.array(obs.y, dtype=float),
@@ -69,6 +71,7 @@ def read_state(run: Run) -> RunState:
         parts=None if obs.parts is None else np.array(obs.parts, dtype=float),
         time=None if time is None else float(time),
         phase=None if phase is None else int(phase),
+        replans=None if replans is None else int(replans),
     )
 
 
@@ -172,6 +175,7 @@ class LiveScene:
         buffers["pose_step"] = np.zeros(capacity, dtype=int)
         buffers["time"] = np.zeros(capacity)
         buffers["phase"] = np.ones(capacity, dtype=int)
+        buffers["replans"] = np.zeros(capacity, dtype=int)
         if parts is not None:
             buffers["parts"] = np.zeros((capacity, *parts.shape))
         return buffers
@@ -183,6 +187,7 @@ class LiveScene:
         b["pose_step"][i] = state.step
         b["time"][i] = state.time if state.time is not None else np.nan
         b["phase"][i] = state.phase if state.phase is not None else 1
+        b["replans"][i] = state.replans if state.replans is not None else 0
         if "parts" in b and state.parts is not None:
             b["parts"][i] = state.parts
 
@@ -206,6 +211,7 @@ class LiveScene:
             obstacles=obstacles, parts=take.get("parts"), world=world,
             time=take["time"] if has_time else None,
             phase=take["phase"] if first.phase is not None else None,
+            replans=take["replans"] if first.replans is not None else None,
         )
 
     def _live_view(self) -> RunView:
@@ -221,6 +227,7 @@ class LiveScene:
             parts=b.get("parts"), world=world,
             time=b["time"] if self.scene.view.time is not None else None,
             phase=b["phase"] if self.scene.view.phase is not None else None,
+            replans=b["replans"] if self.scene.view.replans is not None else None,
         )
 
     # -- drawing ----------------------------------------------------------------------

@@ -164,8 +164,10 @@ def _world_patches(ax: Axes, summary: Mapping[str, Any], parts: np.ndarray | Non
         x0, y0, x1, y1 = (float(v) for v in world["box"])
         ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, lw=1.5))
     if parts is not None and isinstance(world, Mapping):
-        verts = np.asarray(world.get("part_vertices", world.get("diamond", [])), float)
-        for px, py, a in np.asarray(parts, float).reshape(-1, 3):
+        shared = np.asarray(world.get("part_vertices", world.get("diamond", [])), float)
+        own = world.get("parts_vertices") or []
+        for i, (px, py, a) in enumerate(np.asarray(parts, float).reshape(-1, 3)):
+            verts = np.asarray(own[i], float) if i < len(own) else shared
             c, s = np.cos(a), np.sin(a)
             ring = np.column_stack([px + c * verts[:, 0] - s * verts[:, 1],
                                     py + s * verts[:, 0] + c * verts[:, 1]])

@@ -7,8 +7,9 @@ on collections, not new artists) and draws only them; ``frame(i)`` then hands ou
 canvas' RGBA buffer. ``animated=False`` turns blitting off: the same artists are drawn by
 a full ``savefig``, which is what the benchmark's naive path does.
 
-Physics runs (Fig. 5.1): the box, parts as filled diamonds, robots as red discs with a
-heading tick, goals as yellow circles, a time / phase label. Kinematic runs (Fig. 3.5):
+Physics runs (Fig. 5.1): the box, parts as filled polygons (each its own outline), their
+targets as dashed outlines (drawn once, with the box), robots as red discs with a heading
+tick, goals as yellow circles, a time / phase / re-plans label. Kinematic runs (Fig. 3.5):
 robots as unicycle triangles (or points), goals as small rings, obstacles, optional trails
 of selected robots, and a panel with the mean-distance error so far (semilogy).
 """
@@ -43,6 +44,24 @@ Rect = tuple[float, float, float, float]
 ROBOT_RED = "#e31a1c"
 GOAL_YELLOW = "#ffd92f"
 PART_FILL = "#4f7cac"
+TARGET_EDGE = "#2b8c3e"
+
+
+def _place(outlines: Sequence[np.ndarray] | np.ndarray, poses: np.ndarray
+           ) -> Sequence[np.ndarray]:
+    """Each part's outline placed at its pose ``[x, y, angle]``: world polygons.
+
+    ``outlines`` is one (k, v, 2) array when every part has v vertices (one vectorised
+    placement per frame, as for a swarm of equal parts), else a list of (v_i, 2).
+    """
+    poses = np.asarray(poses, dtype=float).reshape(-1, 3)
+    if isinstance(outlines, np.ndarray):
+        c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
+        vx, vy = outlines[..., 0], outlines[..., 1]
+        return _shapes(np.stack([poses[:, :1] + c * vx - s * vy,
+                                 poses[:, 1:2] + s * vx + c * vy], axis=-1))
+    return [_rotate(np.asarray(o, dtype=float), p[None])[0]
+            for o, p in zip(outlines, poses, strict=True)]
 
 
 def _rotate(verts: np.ndarray, pose: np.ndarray) -> np.ndarray:
@@ -170,9 +189,14 @@ class Scene:
 
     def _label(self) -> GlyphLabel:
         w, h = self.size
-        self.fig.text(0.97, 1.0 - 22.0 / h, self.view.name, ha="right", va="baseline",
-                      fontsize=11)
         label = GlyphLabel((0.03 * w, h - 22.0), fontsize=11, dpi=self.fig.dpi)
+        # The run's name sits right of the label; when the longest label would reach it
+        # (a long name, re-plans counted), it moves to the bottom right corner.
+        longest = len(self._label_text(self.view.samples - 1)) + 6  # digits still to come
+        name_width = 0.62 * 11 * self.fig.dpi / 72.0 * len(self.view.name)
+        top = 0.03 * w + longest * label.advance + name_width <= 0.97 * w
+        self.fig.text(0.97, 1.0 - 22.0 / h if top else 5.0 / h, self.view.name, ha="right",
+                      va="baseline", fontsize=11 if top else 9)
         self.fig.add_artist(label)
         self._moving.append(label)
         return label
@@ -187,6 +211,18 @@ class Scene:
         ax.set_axis_off()
         ax.add_patch(Rectangle((xmin, ymin), xmax - xmin, ymax - ymin, facecolor="#f7f7f2",
                                edgecolor="black", linewidth=2.0, zorder=0))
+        k = view.parts.shape[1]
+        outlines = [world.outline(i) for i in range(k)]
+        self._outlines: list[np.ndarray] | np.ndarray = outlines
+        if len({len(o) for o in outlines}) <= 1:
+            self._outlines = np.array(outlines, dtype=float).reshape(k, -1, 2)
+        targets = [(outlines[i], t) for i, t in enumerate(world.targets[:k]) if t is not None]
+        # Targets do not move, but they are drawn over the parts (a part that misses
+        # its target shows it), so they are redrawn with the moving artists.
+        self.targets = PolyCollection(
+            _place([o for o, _ in targets], np.array([t for _, t in targets])) if targets
+            else [], facecolors="none", edgecolors=TARGET_EDGE, linewidths=1.2,
+            linestyles="--")
         d = 2 * world.robot_radius
         n = view.x.shape[1]
         g = 1.5 * d  # goals a little larger: a robot on its goal keeps a yellow ring
@@ -194,16 +230,17 @@ class Scene:
             np.full(n, g), np.full(n, g), np.zeros(n), units="xy", offsets=np.zeros((n, 2)),
             offset_transform=ax.transData, facecolors=GOAL_YELLOW, edgecolors="#b8860b",
             linewidths=0.8)
-        self.parts = PolyCollection(_shapes(_rotate(world.part_vertices, view.parts[0])),
+        self.parts = PolyCollection(_place(self._outlines, view.parts[0]),
                                     facecolors=PART_FILL, edgecolors="#1f3b5a", linewidths=1.0)
         self.robot_discs = EllipseCollection(
             np.full(n, d), np.full(n, d), np.zeros(n), units="xy", offsets=np.zeros((n, 2)),
             offset_transform=ax.transData, facecolors=ROBOT_RED, edgecolors="#7f0000",
             linewidths=0.6)
         self.ticks = LineCollection(_shapes(np.zeros((n, 2, 2))), colors="black", linewidths=1.2)
-        for artist in (self.goal_discs, self.parts, self.robot_discs, self.ticks):
+        for artist in (self.goal_discs, self.parts, self.targets, self.robot_discs, self.ticks):
             ax.add_collection(artist, autolim=False)
-        self._moving += [self.goal_discs, self.parts, self.robot_discs, self.ticks]
+        self._moving += [self.goal_discs, self.parts, self.targets, self.robot_discs,
+                         self.ticks]
         self.text = self._label()
 
     def _build_kinematic(self, glyph: str) -> None:
@@ -274,6 +311,8 @@ class Scene:
             parts.append(f"t = {view.time[i]:{width}.1f} s")
         if view.phase is not None:
             parts.append(f"phase {view.phase[i]}")
+        if view.replans is not None:
+            parts.append(f"re-plans {view.replans[i]}")
         return "   ".join(parts)
 
     def update(self, i: int) -> None:
@@ -289,7 +328,7 @@ class Scene:
             r = view.world.robot_radius
             tip = xy + r * np.column_stack([np.cos(view.theta[i]), np.sin(view.theta[i])])
             self.ticks.set_segments(_shapes(np.stack([xy, tip], axis=1)))
-            self.parts.set_verts(_shapes(_rotate(view.world.part_vertices, view.parts[i])))
+            self.parts.set_verts(_place(self._outlines, view.parts[i]))
             return
         self.goal_rings.set_path(_compound(goals[:, None, :] + self._ring[None]))
         if isinstance(self.robot_glyphs, PathPatch):

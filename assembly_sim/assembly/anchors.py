@@ -42,7 +42,7 @@ class AnchorFrame:
 
         >>> square = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
         >>> f = AnchorFrame.of(square, (0.2, -1.5))
-        >>> f.edge_point.tolist(), f.normal.tolist()
+        >>> f.edge_point.round(12).tolist(), f.normal.tolist()
         ([0.2, -1.0], [0.0, -1.0])
         """
         m = np.asarray(point, dtype=float)

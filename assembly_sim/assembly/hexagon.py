@@ -56,12 +56,6 @@ def corner_points(poses: np.ndarray, half_diagonal: float = H) -> np.ndarray:
     return np.stack([centre + offset, centre - offset], axis=1)
 
 
-def _spread(points: np.ndarray) -> float:
-    """Largest pairwise distance of (m, 2) points."""
-    diff = points[:, None, :] - points[None, :, :]
-    return float(np.sqrt((diff * diff).sum(axis=-1)).max())
-
-
 def corner_spread(poses: np.ndarray, half_diagonal: float = H) -> tuple[float, np.ndarray]:
     """Smallest spread of one 120-degree corner per part, and the chosen corners.
 
@@ -77,13 +71,16 @@ def corner_spread(poses: np.ndarray, half_diagonal: float = H) -> tuple[float, n
     """
     corners = corner_points(poses, half_diagonal)
     k = corners.shape[0]
-    best, best_pts = math.inf, corners[:, 0]
-    for choice in itertools.product((0, 1), repeat=k):
-        pts = corners[np.arange(k), list(choice)]
-        spread = _spread(pts)
-        if spread < best:
-            best, best_pts = spread, pts
-    return best, best_pts
+    if not k:
+        return math.inf, corners[:, 0]
+    # every choice of one corner per part at once, in itertools.product order (the first
+    # smallest spread wins, as a loop over the choices would pick it)
+    choices = np.array(list(itertools.product((0, 1), repeat=k)))
+    pts = corners[np.arange(k)[None, :], choices]                   # (2^k, k, 2)
+    diff = pts[:, :, None, :] - pts[:, None, :, :]
+    spreads = np.sqrt((diff * diff).sum(axis=-1)).max(axis=(1, 2))
+    i = int(np.argmin(spreads))
+    return float(spreads[i]), pts[i]
 
 
 def orientation_error_deg(angles: np.ndarray) -> float:

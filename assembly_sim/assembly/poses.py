@@ -31,6 +31,9 @@ def to_world(pose: np.ndarray, points: np.ndarray) -> np.ndarray:
     """
     c, s = math.cos(float(pose[2])), math.sin(float(pose[2]))
     p = np.asarray(points, dtype=float)
+    if p.ndim == 1:  # one point: Python floats (the supervisor asks for a few per step)
+        u, v = float(p[0]), float(p[1])
+        return np.array([float(pose[0]) + c * u - s * v, float(pose[1]) + s * u + c * v])
     return np.stack([pose[0] + c * p[..., 0] - s * p[..., 1],
                      pose[1] + s * p[..., 0] + c * p[..., 1]], axis=-1)
 
@@ -43,6 +46,9 @@ def to_local(pose: np.ndarray, points: np.ndarray) -> np.ndarray:
     """
     c, s = math.cos(float(pose[2])), math.sin(float(pose[2]))
     p = np.asarray(points, dtype=float)
+    if p.ndim == 1:
+        x, y = float(p[0]) - float(pose[0]), float(p[1]) - float(pose[1])
+        return np.array([c * x + s * y, -s * x + c * y])
     dx, dy = p[..., 0] - pose[0], p[..., 1] - pose[1]
     return np.stack([c * dx + s * dy, -s * dx + c * dy], axis=-1)
 

@@ -76,6 +76,8 @@ class Route:
         length = np.hypot(legs[:, 0], legs[:, 1]) + self.radius * np.abs(legs[:, 2])
         self.ends = np.concatenate([[0.0], np.cumsum(length)])
         self.s = 0.0
+        self._rows = [tuple(float(v) for v in row) for row in self.poses]  # for advance
+        self._ends = [float(v) for v in self.ends]
 
     @property
     def length(self) -> float:
@@ -112,26 +114,32 @@ class Route:
         ``window`` ahead of where it was."""
         if self.legs == 0:
             return
-        weight = np.array([1.0, 1.0, self.radius])
+        r = self.radius
+        px, py, pa = (float(v) for v in pose)
+        ends = self._ends
         best = (math.inf, self.s)
         for a in range(self.legs):
-            if self.ends[a + 1] < self.s:
+            if ends[a + 1] < self.s:
                 continue
-            start, leg = self.poses[a], self.poses[a + 1] - self.poses[a]
-            span = self.ends[a + 1] - self.ends[a]
-            den = float(np.dot(leg * weight, leg * weight))
-            t = float(np.clip(np.dot((pose - start) * weight, leg * weight) / den, 0.0, 1.0)) \
-                if den > 0 else 1.0
-            s = self.ends[a] + t * span
+            (x0, y0, a0), (x1, y1, a1) = self._rows[a], self._rows[a + 1]
+            lx, ly, la = x1 - x0, y1 - y0, (a1 - a0) * r
+            span = ends[a + 1] - ends[a]
+            den = lx * lx + ly * ly + la * la  # projection in (x, y, radius angle)
+            t = min(max(((px - x0) * lx + (py - y0) * ly + (pa - a0) * r * la) / den, 0.0),
+                    1.0) if den > 0 else 1.0
+            s = ends[a] + t * span
             if s < self.s:
-                t, s = ((self.s - self.ends[a]) / span if span > 0 else 1.0), self.s
-            if s > self.s + window:
-                break
-            here = start + t * leg
-            d = math.hypot(pose[0] - here[0], pose[1] - here[1]) + \
-                self.radius * abs(pose[2] - here[2])
+                t, s = ((self.s - ends[a]) / span if span > 0 else 1.0), self.s
+            beyond = s > self.s + window
+            if beyond:  # the closest point within the window, and no further legs
+                s = self.s + window
+                t = (s - ends[a]) / span if span > 0 else 1.0
+            d = math.hypot(px - (x0 + t * lx), py - (y0 + t * ly)) + \
+                r * abs(pa - (a0 + t * (a1 - a0)))
             if d < best[0]:
                 best = (d, s)
+            if beyond:
+                break
         self.s = best[1]
 
 
@@ -226,6 +234,8 @@ class Supervisor:
         self._done = not self.phases
         self._last = -1
         self._references = None if references is None else [float(a) for a in references]
+        self._met_cache: dict[tuple[int, float], tuple[bool, str]] = {}
+        self._last_step = -1
         self._flip: dict[int, float] = {}
 
     # -- the GoalSource ---------------------------------------------------------------
@@ -317,6 +327,7 @@ class Supervisor:
 
     def _evaluate(self, step: int, robots: np.ndarray) -> np.ndarray:
         self._robots = robots
+        self._last_step = step
         if self._state is None and not self._done:
             self._begin(0, step, self._start, robots)
         for _ in range(len(self.phases) + 1):  # phases that end at once hand on at once
@@ -402,7 +413,7 @@ class Supervisor:
         span = max(state.deadline - state.began, 1)
         goals = self._path(phase, state.start, min((step - state.began) / span, 1.0))
         if state.frozen is not None:
-            ok, why = self.targets.met(parts)
+            ok, why = self._met(parts)
             if ok:
                 return state.frozen.copy(), None
             state.frozen, state.settled = None, False
@@ -479,6 +490,14 @@ class Supervisor:
                 out[team.part] = (aim, pose_distance(pose, aim, team.radius))
         return out
 
+    def _met(self, parts: np.ndarray, scale: float = 1.0) -> tuple[bool, str]:
+        """``targets.met`` of the poses now, computed once per step and scale."""
+        key = (self._last_step, scale)
+        if key not in self._met_cache:
+            self._met_cache = {key: self.targets.met(parts, scale)} | {
+                k: v for k, v in self._met_cache.items() if k[0] == self._last_step}
+        return self._met_cache[key]
+
     def _fitted(self, parts: np.ndarray) -> dict[int, np.ndarray]:
         """The targets re-fitted to where the parts are, in the plan frames."""
         raw = parts.copy()
@@ -518,7 +537,7 @@ class Supervisor:
                     team.mode = "push"
         aims = self._aims(movers, phase, parts)
         if phase.settle:
-            through = self.targets.met(parts, spec.settle_margin)[0]
+            through = self._met(parts, spec.settle_margin)[0]
         else:
             through = all(aims[t.part][1] <= spec.route_tol for t in movers)
         if through:
@@ -559,7 +578,7 @@ class Supervisor:
                 robots: np.ndarray) -> str:
         """Why a phase is past its deadline, in words."""
         if phase.settle:
-            return self.targets.met(parts, self.spec.settle_margin)[1]
+            return self._met(parts, self.spec.settle_margin)[1]
         worst: tuple[float, str] = (-1.0, "")
         for team in state.teams:
             if team.pushes and team.route is not None:

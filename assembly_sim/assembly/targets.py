@@ -119,14 +119,18 @@ class Targets:
         out[2] = pose[2] + float(wrap(out[2] - pose[2], period))
         return out
 
-    def _slots(self, group: GroupGoal, parts: np.ndarray, fitted: bool
+    def _slots(self, group: GroupGoal, parts: np.ndarray, fitted: bool,
+               fit: tuple[tuple[float, float], float, np.ndarray] | None = None
                ) -> tuple[dict[int, np.ndarray], tuple[float, float], float]:
         mine = parts[list(group.parts)]
+        if fitted or group.centre is None or group.rotation_deg is None:
+            fit = fit or fitted_placement(mine, group.half_diagonal)
         if fitted or group.centre is None:
-            centre, rotation, slots = fitted_placement(mine, group.half_diagonal)
+            assert fit is not None
+            centre, rotation, slots = fit
             return ({j: slots[i] for i, j in enumerate(group.parts)}, centre, rotation)
         rotation = math.radians(group.rotation_deg) if group.rotation_deg is not None else \
-            fitted_placement(mine, group.half_diagonal)[1]
+            fit[1]  # type: ignore[index]
         slots = slot_poses(group.centre, rotation, group.half_diagonal)
         best: tuple[float, tuple[int, ...]] | None = None
         for order in itertools.permutations(range(len(group.parts))):
@@ -185,7 +189,8 @@ class Targets:
         mine = parts[list(group.parts)]
         score = assembly_score(mine, scale * group.spread_tol, scale * group.angle_tol_deg,
                                group.half_diagonal)
-        slots, centre, rotation = self._slots(group, parts, fitted=False)
+        fit = fitted_placement(mine, group.half_diagonal)
+        slots, centre, rotation = self._slots(group, parts, fitted=False, fit=fit)
         block: dict[str, Any] = {"kind": group.kind, "parts": list(group.parts),
                                  **score.to_dict(), "formed": score.success}
         success = score.success
@@ -196,8 +201,7 @@ class Targets:
                          position_tol=group.position_tol)
             success = success and error <= scale * group.position_tol
         if group.rotation_deg is not None:
-            fitted = fitted_placement(mine, group.half_diagonal)[1]
-            error = abs(float(wrap(math.degrees(fitted) - group.rotation_deg, 120.0)))
+            error = abs(float(wrap(math.degrees(fit[1]) - group.rotation_deg, 120.0)))
             block.update(rotation_deg=group.rotation_deg, rotation_error_deg=error,
                          rotation_tol_deg=group.rotation_tol_deg)
             success = success and error <= scale * group.rotation_tol_deg

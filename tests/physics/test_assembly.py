@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+
 from assembly_sim.physics.assembly import (
     H,
     assembly_score,

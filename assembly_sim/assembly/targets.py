@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -34,7 +35,7 @@ from ..config.parts import Part, Target
 from .hexagon import assembly_score, fitted_placement, slot_poses
 from .poses import wrap
 
-__all__ = ["GroupGoal", "PartGoal", "Targets"]
+__all__ = ["GroupGoal", "PartGoal", "Targets", "describe"]
 
 Outline = tuple[tuple[float, float], ...]
 
@@ -228,3 +229,35 @@ class Targets:
                     key=lambda r: r["position_error"])
         return False, (f"part {worst['part']} is {worst['position_error']:.2f} from its target"
                        f" ({worst['angle_error_deg']:.1f} deg)")
+
+
+def describe(block: Mapping[str, Any]) -> str:
+    """A summary's ``assembly`` block in one line (``assembly-sim run``'s verdict).
+
+    >>> describe({"success": True, "corner_spread": 0.042, "spread_tol": 0.3,
+    ...           "orientation_error_deg": 0.04, "angle_tol_deg": 3.0})
+    'hexagon assembled: corner spread 0.042 (<= 0.3), orientation error 0.04 deg (<= 3)'
+    >>> describe({"success": False, "groups": [], "parts": [
+    ...     {"part": 0, "success": True, "position_error": 0.1, "angle_error_deg": 1.0},
+    ...     {"part": 1, "success": False, "position_error": 3.5, "angle_error_deg": 20.0}]})
+    'NOT assembled: 1 of 2 parts on target (part 1 is 3.50 off, 20.0 deg)'
+    """
+    verdict = "assembled" if block.get("success") else "NOT assembled"
+    if "corner_spread" in block:  # the hexagon, as before
+        text = (f"hexagon {verdict}: corner spread {block['corner_spread']:.3f} (<= "
+                f"{block['spread_tol']:g}), orientation error "
+                f"{block['orientation_error_deg']:.2f} deg (<= {block['angle_tol_deg']:g})")
+        group = (block.get("groups") or [{}])[0]
+        if "centre_error" in group and group.get("formed") and not group.get("success"):
+            text += (f"; but {group['centre_error']:.2f} off its centre, "
+                     f"{group.get('rotation_error_deg', 0.0):.1f} deg off its rotation")
+        return text
+    rows = list(block.get("parts", []))
+    good = sum(bool(r.get("success")) for r in rows)
+    text = f"{verdict}: {good} of {len(rows)} parts on target"
+    missed = [r for r in rows if not r.get("success")]
+    if missed:
+        worst = max(missed, key=lambda r: r["position_error"])
+        text += (f" (part {worst['part']} is {worst['position_error']:.2f} off, "
+                 f"{worst['angle_error_deg']:.1f} deg)")
+    return text

@@ -160,7 +160,9 @@ def calibrate(
         distance = FOOT_M / unit_m
     if not (math.isfinite(distance) and distance > 0):
         raise ValueError(f"distance must be a positive number of length units, got {distance}")
-    sent = abs(float(quantize(Translate(distance), unit_m).distance))  # type: ignore[union-attr]
+    quantized = quantize(Translate(distance), unit_m)
+    assert isinstance(quantized, Translate)  # a translation quantizes to a translation
+    sent = abs(float(quantized.distance))
     if sent == 0.0:
         raise ValueError(f"distance {distance:g} is below one packet step (0.01 ft)")
     bodies = tuple(int(b) for b in getattr(plant, "bodies", ()))

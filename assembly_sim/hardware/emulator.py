@@ -146,16 +146,22 @@ class EmulatedFleet:
         self.time += max(steps, 0) * period
         self.publish()
 
+    def _rng(self) -> np.random.Generator:
+        """The noise generator (the constructor requires one when any noise is set)."""
+        if self.rng is None:
+            raise ValueError("emulator noise needs an rng (np.random.Generator)")
+        return self.rng
+
     def frame(self) -> MocapFrame:
         """The mocap frame of the current true poses (with mocap noise, if set)."""
         bodies = []
         for body_id, robot in zip(self.bodies, self.robots, strict=True):
             x, y, theta = robot.pose
             if self.mocap_noise > 0:
-                dx, dy = self.rng.normal(0.0, self.mocap_noise, 2)  # type: ignore[union-attr]
+                dx, dy = self._rng().normal(0.0, self.mocap_noise, 2)
                 x, y = x + float(dx), y + float(dy)
             if self.heading_noise > 0:
-                theta += float(self.rng.normal(0.0, self.heading_noise))  # type: ignore[union-attr]
+                theta += float(self._rng().normal(0.0, self.heading_noise))
             bodies.append(body_from_planar(body_id, x, y, theta, 1.0, self.heading_offset,
                                            up_axis=self.up_axis))
         self.frame_number += 1

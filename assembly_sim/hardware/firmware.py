@@ -202,7 +202,8 @@ class SegbotFirmware:
             self.counts[side] = count
             travel = turned * self.diameter_mm / 2000  # on the floor [m]
             if self.slip > 0:
-                travel *= 1.0 + self.slip * float(self.rng.standard_normal())  # type: ignore[union-attr]
+                assert self.rng is not None  # the constructor requires one when slip > 0
+                travel *= 1.0 + self.slip * float(self.rng.standard_normal())
             ground.append(travel)
         self.dist_pos += (odo[0] + odo[1]) / 2
         self.theta_pos += (odo[1] - odo[0]) / base_ft

@@ -36,7 +36,7 @@ from typing import TYPE_CHECKING, Literal, Protocol
 
 import numpy as np
 
-from ..core.commands import Command
+from ..core.commands import Command, Turn
 from ..core.errors import RunError
 from .clock import Clock
 from .firmware import FirmwareParams, motion_time
@@ -355,7 +355,6 @@ class SegbotPlant:
 
 
 def _magnitude(command: Command) -> float:
-    value = getattr(command, "distance", None)
-    if value is None:
-        return abs(float(command.angle))  # type: ignore[union-attr]
-    return abs(float(value))
+    if isinstance(command, Turn):
+        return abs(float(command.angle))
+    return abs(float(command.distance))

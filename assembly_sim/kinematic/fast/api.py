@@ -152,7 +152,7 @@ def run_steps(
         raise ValueError("alphas must be 4 non-negative numbers, or (B, 4)")
     al = np.ascontiguousarray(np.broadcast_to(al, (batch, 4)))
     seeds: list[Any] | None = ([seed] if not batched else
-                               None if np.isscalar(seed) else list(seed))  # type: ignore[arg-type]
+                               None if np.isscalar(seed) else list(np.atleast_1d(seed)))
     if seeds is None or len(seeds) != batch:
         raise ValueError("a batch of B runs needs B seeds (one stream each)")
     keys = np.array([seed_key(s) for s in seeds], dtype=np.uint64)

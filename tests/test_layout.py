@@ -82,3 +82,11 @@ def test_import_assembly_sim_stays_light():
     got = _imported("import assembly_sim\nresult = assembly_sim.__version__", HEAVY)
     assert got["result"]
     assert got["loaded"] == []
+
+
+def test_type_ignores_stay_few():
+    """mypy runs clean in CI; silencing it must stay the exception (fewer than 15)."""
+    package = Path(__file__).resolve().parents[1] / "assembly_sim"
+    count = sum(path.read_text(encoding="utf-8").count("type: ignore")
+                for path in package.rglob("*.py"))
+    assert count < 15, f"{count} 'type: ignore' comments in the package"

@@ -183,6 +183,7 @@ LAZY_COMMANDS: dict[str, tuple[str, str]] = {
     "hw": ("assembly_sim.hw_command", "add_hw_command"),
     "sweep": ("assembly_sim.sweep.command", "add_sweep_command"),
     "validate": ("assembly_sim.runtime.validate", "add_validate_command"),
+    "plan": ("assembly_sim.plan_command", "add_plan_command"),
 }
 _EAGER_COMMANDS = ("run", "check", "list", "render", "plot")
 

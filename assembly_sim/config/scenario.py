@@ -179,6 +179,8 @@ class Formation:
     control step (gathering, and dispersion with ``control.dispersion``, sec. 5.1).
     Headings (start only): ``constant`` = ``heading``, ``random`` = uniform on [0, 2 pi),
     ``polar`` = each robot's polar angle about ``center`` (Fig. 3.2).
+    ``plan = "auto"`` (goal only, physics): the automatic planner (``assembly_sim.planning``)
+    writes ``shape``, ``points`` and ``phases`` from the parts' starts and targets.
     """
 
     shape: Shape = "word"
@@ -192,6 +194,7 @@ class Formation:
     heading: float = 0.0
     headings: Headings = "constant"
     phases: tuple[GoalPhase, ...] = bound((), items=L.MAX_PHASES)
+    plan: Literal["none", "auto"] = "none"
 
     def __post_init__(self) -> None:
         # Spaces, controls and format characters (a zero-width space) draw no outline.

@@ -102,6 +102,15 @@ def _check_goals(s: Scenario) -> None:
         if phase.until <= previous:
             raise ScenarioError(f"goal.phases[{p}].until = {phase.until} must exceed {previous}")
         previous = phase.until
+    if s.start.plan != "none":
+        raise ScenarioError("start.plan: the planner plans goals; put it under goal.plan")
+    if s.goal.plan == "auto":
+        if s.engine != "physics":
+            raise ScenarioError('goal.plan = "auto" plans how robots push parts: it needs '
+                                'engine = "physics"')
+        if s.goal.phases:
+            raise ScenarioError('goal.plan = "auto" writes the goal phases: remove '
+                                'goal.phases, or the plan')
     if s.goal.phases and s.goal.shape != "trajectory":
         raise ScenarioError('goal.phases needs goal.shape = "trajectory"')
 

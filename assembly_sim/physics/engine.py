@@ -72,6 +72,10 @@ def build_physics(scenario: Scenario, rng: np.random.Generator,
     plant = PhysicsPlant(eps, physics_params(scenario), layout, rng)
     belief = initial_belief(scenario.calibration, eps)
     targets = Targets(parts, outlines, scenario.targets, p.spread_tol, p.angle_tol_deg)
+    if scenario.goal.plan == "auto":  # the automatic planner writes the goal phases
+        from ..planning.scenario import planned_scenario
+
+        scenario = planned_scenario(scenario, outlines, starts, targets)
     supervisor = _supervisor(scenario, plant, outlines, targets, belief, starts)
     # what a renderer needs to draw the targets: one pose (or None) per part
     target_poses = targets.poses(np.array(starts, dtype=float).reshape(-1, 3)) \

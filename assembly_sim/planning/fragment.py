@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -19,7 +20,7 @@ from ..config.goalspec import ArcSpec, GoalPhase, GoalSegment
 from .planner import Plan
 from .timeline import DIGITS, ArcMove, Hold, PathMove
 
-__all__ = ["goal_phases", "number", "phases_toml"]
+__all__ = ["goal_phases", "number", "phases_toml", "scenario_toml", "value_text"]
 
 
 def _r(value: float) -> float:
@@ -45,9 +46,12 @@ def goal_phases(plan: Plan, per: int) -> tuple[GoalPhase, ...]:
                     segments.append(GoalSegment(polyline=pts))
                 goal[i] = pts[-1]
             elif isinstance(move, ArcMove):
-                centre = (_r(move.centre[0] - goal[i, 0]), _r(move.centre[1] - goal[i, 1]))
+                # an arc is relative to its start: given outright, it is the same arc
+                # whichever point physics.phase_start starts the phase from
+                start = (_r(goal[i, 0]), _r(goal[i, 1]))
+                centre = (_r(move.centre[0] - start[0]), _r(move.centre[1] - start[1]))
                 segments.append(GoalSegment(arc=ArcSpec(centre, move.radius, move.start_deg,
-                                                        move.sweep_deg)))
+                                                        move.sweep_deg), start=start))
                 goal[i] = move.end
             else:
                 assert isinstance(move, Hold)
@@ -80,8 +84,10 @@ def _segment(seg: GoalSegment) -> str:
         return "{move_to = " + _point(seg.move_to) + "}"
     if seg.arc is not None:
         a = seg.arc
+        start = "" if seg.start is None else ", start = " + _point(seg.start)
         return ("{arc = {centre = " + _point(a.centre) + f", radius = {number(a.radius)}, "
-                f"start_deg = {number(a.start_deg)}, sweep_deg = {number(a.sweep_deg)}" + "}}")
+                f"start_deg = {number(a.start_deg)}, sweep_deg = {number(a.sweep_deg)}" + "}"
+                + start + "}")
     return "{polyline = [" + ", ".join(_point(p) for p in seg.polyline) + "]}"
 
 
@@ -102,3 +108,72 @@ def phases_toml(plan: Plan, per: int, labels: bool = True) -> str:
         lines.append("]")
         lines.append("")
     return "\n".join(lines)
+
+
+# -- the whole planned scenario as TOML ---------------------------------------------------
+
+
+def _string(text: str) -> str:
+    """A TOML basic string (quotes, backslashes and control characters escaped)."""
+    out = []
+    for ch in text:
+        if ch in '"\\':
+            out.append("\\" + ch)
+        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
+            out.append(f"\\u{ord(ch):04x}")
+        else:
+            out.append(ch)
+    return '"' + "".join(out) + '"'
+
+
+def value_text(value: Any) -> str:
+    """``value`` (a scenario table value) as TOML; floats by ``repr``, which reads back
+    as the same float, so the written scenario is the scenario."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        return repr(value)
+    if isinstance(value, str):
+        return _string(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(value_text(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k} = {value_text(v)}" for k, v in value.items()) + "}"
+    raise TypeError(f"no TOML text for {value!r}")
+
+
+def _is_tables(value: Any) -> bool:
+    return isinstance(value, list) and bool(value) and all(isinstance(v, dict) for v in value)
+
+
+def scenario_toml(table: dict[str, Any], defaults: dict[str, Any], goal: str) -> str:
+    """A scenario table as TOML: top-level keys, then each section that differs from
+    ``defaults`` (only its differing keys), each list of tables as ``[[name]]`` tables
+    (without empty lists), and last ``goal`` (the ``[goal]`` table's TOML text) in place
+    of the goal section."""
+    lines: list[str] = []
+    for key, value in table.items():
+        if key == "goal" or isinstance(value, dict) or _is_tables(value):
+            continue
+        if value == defaults.get(key, object()) and key != "name":
+            continue
+        lines.append(f"{key} = {value_text(value)}")
+    for key, value in table.items():
+        if key == "goal":
+            continue
+        if isinstance(value, dict):
+            base = defaults.get(key, {})
+            changed = {k: v for k, v in value.items() if base.get(k, object()) != v}
+            if changed:
+                lines += ["", f"[{key}]"]
+                lines += [f"{k} = {value_text(v)}" for k, v in changed.items()]
+        elif _is_tables(value):
+            for entry in value:
+                lines += ["", f"[[{key}]]"]
+                lines += [f"{k} = {value_text(v)}" for k, v in entry.items() if v != []]
+    lines += ["", goal.rstrip("\n")]
+    return "\n".join(lines) + "\n"

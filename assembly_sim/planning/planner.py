@@ -74,13 +74,20 @@ class Settings:
     robot_clearance : ... and from robots that wait (plus two radii).
     approach : travel ends this far behind a contact; the robots come nearer slowly.
     standoff : robots wait this far behind a contact before they engage.
+    wait_standoff : ... and this far while other parts are moved (the other robots'
+        errors jiggle a waiting robot by a few tenths, the strong ones most).
     part_gap : a pushed part keeps this far from other parts and robots.
     wall_gap : ... and from the walls (room for a robot between part and wall).
     stage_gap : staged parts of a group are at least this far apart.
     stage_min : the least staging distance.
-    overpress : the settling push aims this far past the target, pressing parts together.
-    release : after settling, robots back off this far.
-    lag_travel, lag_near, lag_engage, lag_push, lag_turn, lag_settle : how far the slowest robot
+    overpress : the settling push aims this far past the target, pressing parts together
+        (0.3 left hexagon corner spreads up to 0.34 at impulse noise 0.2, 0.6 up to 0.29).
+    release : after settling, robots back off this far from touching. 0: they stay in
+        touch, holding the assembly without pressing it (backing 1.5 off let the
+        ensemble's jiggle tap the parts apart: hexagon corner spreads up to 0.29 at
+        impulse noise 0.2, against 0.15 staying in touch).
+    lag_travel, lag_near, lag_engage, lag_push, lag_turn, lag_settle : how far the
+        slowest robot
         of a phase may lag its goal (sets the goal speed of each kind of phase).
     regrasp_deg : a push path that turns by more than this is split, and the team
         walks round to push along the new direction.
@@ -101,12 +108,13 @@ class Settings:
     robot_clearance: float = 0.8
     approach: float = 3.0
     standoff: float = 1.2
+    wait_standoff: float = 2.5
     part_gap: float = 1.5
     wall_gap: float = 2.0
     stage_gap: float = 3.0
     stage_min: float = 2.5
-    overpress: float = 0.3
-    release: float = 1.5
+    overpress: float = 0.6
+    release: float = 0.0
     lag_travel: float = 1.5
     lag_near: float = 0.8
     lag_engage: float = 0.3
@@ -124,11 +132,12 @@ class Settings:
 
 @dataclass(frozen=True)
 class Part:
-    """One part: its outline, start and target pose ``[x, y, angle]``, and its group."""
+    """One part: its outline, start and target pose ``[x, y, angle]`` (None: the part
+    stays where it is, an obstacle), and its group (parts assembled together)."""
 
     shape: PartShape
     start: tuple[float, float, float]
-    target: tuple[float, float, float]
+    target: tuple[float, float, float] | None
     group: int = 0
 
 
@@ -510,61 +519,74 @@ def _targets(parts: Sequence[Part]) -> np.ndarray:
     out = []
     for part in parts:
         shape = part.shape
+        if part.target is None:
+            out.append(np.asarray(part.start, dtype=float))
+            continue
         angle = shape.nearest_angle(float(part.target[2]), float(part.start[2]))
         pivot = shape.pivot_world(np.asarray(part.target, float))
         out.append(shape.pose_at(pivot, angle))
     return np.array(out).reshape(-1, 3)
 
 
+def _moving(parts: Sequence[Part]) -> list[int]:
+    """The parts with a target (the others stay where they are)."""
+    return [j for j, p in enumerate(parts) if p.target is not None]
+
+
 def _docking(parts: Sequence[Part], targets: np.ndarray, radius: float, settings: Settings
              ) -> np.ndarray:
     """Each part's docking direction (k, 2): out of its group along a free sweep.
 
-    The candidates are the direction from the group's centre through the part's target
-    and then ever farther from it (15-degree steps); the first whose sweep hits no other
-    part of the group and along whose reverse the part is pushed squarely is taken (the
-    first free one if none is square).
+    The candidates are all directions, every degree: those along whose reverse the part,
+    at its target angle, is pushed most squarely first (:meth:`PartShape.quality_table`,
+    in 5-degree steps of quality), and among those the nearest to the line from the
+    group's centre through the part's target; the first whose sweep hits no other part of
+    the group is taken.
     """
     k = len(parts)
     pivots = np.array([p.shape.pivot_world(t) for p, t in zip(parts, targets, strict=True)])
     polys = [p.shape.world(t) for p, t in zip(parts, targets, strict=True)]
     groups = [p.group for p in parts]
     out = np.zeros((k, 2))
-    for j in range(k):
-        mates = [m for m in range(k) if groups[m] == groups[j]]
+    moving = _moving(parts)
+    for j in moving:
+        mates = [m for m in moving if groups[m] == groups[j]]
         centre = pivots[mates].mean(axis=0)
         base = pivots[j] - centre
-        base_angle = math.atan2(base[1], base[0]) if math.hypot(*base) > 1e-6 else math.pi / 2
+        base_deg = math.degrees(math.atan2(base[1], base[0])) if math.hypot(*base) > 1e-6 \
+            else 90.0
+        table = parts[j].shape.quality_table(radius, settings.push_reach, faces=True)
+        angle = math.degrees(float(targets[j, 2]))
+        candidates = []
+        for deg in range(360):
+            push = (deg + 180.0 - angle) % 360.0  # the push, -dock, in the part's frame
+            quality = round(float(table[int(round(push)) % 360]) / 5.0)
+            off = abs((deg - base_deg + 180.0) % 360.0 - 180.0)
+            candidates.append((quality, round(off, 6), deg))
+        candidates.sort()
         reach = 2.0 * parts[j].shape.radius + 1.0
-        free: list[np.ndarray] = []
-        square: list[np.ndarray] = []
-        for step in range(0, 13):
-            for sign in ((1,) if step in (0, 12) else (1, -1)):
-                a = base_angle + sign * math.radians(15.0 * step)
-                d = np.array([math.cos(a), math.sin(a)])
-                hull = convex_hull(np.vstack([polys[j], polys[j] + reach * d]))
-                if any(overlap(hull, polys[m]) for m in mates if m != j):
-                    continue
-                free.append(d)
-                push = rotate(-d, -float(targets[j, 2]))
-                if parts[j].shape.push_quality(push, radius, reach=settings.push_reach) \
-                        <= settings.push_square_deg:
-                    square.append(d)
-        if not free:
+        chosen = None
+        for _, _, deg in candidates:
+            d = np.array([math.cos(math.radians(deg)), math.sin(math.radians(deg))])
+            hull = convex_hull(np.vstack([polys[j], polys[j] + reach * d]))
+            if not any(overlap(hull, polys[m]) for m in mates if m != j):
+                chosen = d
+                break
+        if chosen is None:
             raise ScenarioError(f"part {j} cannot be taken out of its target assembly along "
                                 "any straight line: the planner cannot put it in")
-        out[j] = (square or free)[0]
+        out[j] = chosen
     return out
 
 
 def _staging(parts: Sequence[Part], targets: np.ndarray, dock: np.ndarray, box: Rect,
              settings: Settings, radius: float) -> np.ndarray:
     """Staging poses (k, 3): targets moved out along ``dock`` by a distance per group."""
-    k = len(parts)
-    groups = sorted({p.group for p in parts})
+    moving = _moving(parts)
+    groups = sorted({parts[m].group for m in moving})
     staging = targets.copy()
     for g in groups:
-        mates = [m for m in range(k) if parts[m].group == g]
+        mates = [m for m in moving if parts[m].group == g]
         dist = settings.stage_min
         for _ in range(200):
             poses = targets.copy()
@@ -579,7 +601,7 @@ def _staging(parts: Sequence[Part], targets: np.ndarray, dock: np.ndarray, box: 
         for m in mates:
             staging[m, :2] = targets[m, :2] + dist * dock[m]
     x0, y0, x1, y1 = box
-    for m in range(k):
+    for m in moving:
         poly = parts[m].shape.world(staging[m])
         room = settings.standoff + 2 * radius
         if (poly[:, 0].min() < x0 + room or poly[:, 0].max() > x1 - room
@@ -593,20 +615,24 @@ def _teams(problem: Problem) -> list[tuple[int, ...]]:
     """Robots paired by eps (similar eps lag alike), pairs matched to parts by distance."""
     from scipy.optimize import linear_sum_assignment
 
+    moving = _moving(problem.parts)
     k = len(problem.parts)
     n = len(problem.eps)
-    if n < 2 * k:
-        raise ScenarioError(f"the planner needs two robots per part: {k} parts, {n} robots")
+    if n < 2 * len(moving):
+        raise ScenarioError(f"the planner needs two robots per part: {len(moving)} parts to "
+                            f"move, {n} robots")
     order = np.argsort(np.asarray(problem.eps, float), kind="stable")
     pairs = [tuple(int(i) for i in order[2 * j: 2 * j + 2]) for j in range(n // 2)]
     robots = np.asarray(problem.robots, float)[:, :2]
-    starts = np.array([p.shape.pivot_world(np.asarray(p.start, float)) for p in problem.parts])
+    starts = np.array([problem.parts[j].shape.pivot_world(np.asarray(problem.parts[j].start,
+                                                                     float))
+                       for j in moving]).reshape(-1, 2)
     cost = np.array([[float(np.hypot(*(robots[list(pair)].mean(axis=0) - s))) for s in starts]
-                     for pair in pairs])
+                     for pair in pairs]).reshape(len(pairs), len(moving))
     rows, cols = linear_sum_assignment(cost)
     teams: list[tuple[int, ...]] = [()] * k
     for r, c in zip(rows.tolist(), cols.tolist(), strict=True):
-        teams[c] = tuple(sorted(pairs[r]))
+        teams[moving[c]] = tuple(sorted(pairs[r]))
     return teams
 
 
@@ -619,12 +645,11 @@ def _order(planner: _Planner, staging: np.ndarray, dock: np.ndarray) -> list[int
     to the nearer part.
     """
     parts = planner.parts
-    k = planner.k
     s = planner.s
-    left = list(range(k))
+    left = _moving(parts)
     order: list[int] = []
     ways = {}
-    for j in range(k):
+    for j in left:
         start = parts[j].shape.pivot_world(planner.poses[j])
         goal = parts[j].shape.pivot_world(staging[j])
         ways[j] = np.array([start, goal + (s.stage_min + 2.0) * dock[j], goal])
@@ -680,7 +705,7 @@ def plan_assembly(problem: Problem) -> Plan:
         # the team waits behind the staged part, ready for the settling push
         settle = shape.push_contacts(rotate(-dock[k], -planner.poses[k, 2]), planner.r,
                                      count=len(team), reach=s.push_reach)
-        stand = planner.contacts_world(k, settle, s.standoff)
+        stand = planner.contacts_world(k, settle, s.wait_standoff)
         chosen = planner.assign(team, stand)
         planner.travel(chosen, stand, k, f"wait behind part {k}")
         waiting[k] = (chosen, settle)
@@ -717,7 +742,10 @@ def _settle(planner: _Planner, waiting: dict[int, tuple[list[int], tuple[Contact
     for k, (team, _contacts) in sorted(waiting.items()):
         shape = planner.parts[k].shape
         now = shape.pivot_world(planner.poses[k])
-        aim = shape.pivot_world(targets[k]) - s.overpress * dock[k]
+        # press parts together; a part alone would only be pushed past its target
+        alone = sum(1 for m in waiting if planner.parts[m].group == planner.parts[k].group) == 1
+        press = 0.0 if alone else s.overpress
+        aim = shape.pivot_world(targets[k]) - press * dock[k]
         shift = aim - now
         for i in team:
             moves[i] = planner.tl.path((planner.tl.goal[i] + shift)[None])
@@ -729,6 +757,8 @@ def _settle(planner: _Planner, waiting: dict[int, tuple[list[int], tuple[Contact
     planner.tl.hold(planner.timing.hold_steps(robots, s.settle_taus), "settle", planner.poses)
     back = []
     for k, (team, _) in sorted(waiting.items()):
+        alone = sum(1 for m in waiting if planner.parts[m].group == planner.parts[k].group) == 1
+        press = 0.0 if alone else s.overpress
         for i in team:
-            back.append(ends[i] + (s.release + s.overpress) * dock[k])
+            back.append(ends[i] + (s.release + press) * dock[k])
     planner.straight(robots, back, s.lag_engage, "release", 2.0)

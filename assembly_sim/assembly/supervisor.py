@@ -11,8 +11,12 @@ runs the scenario's goal phases (``config.goalspec``) as a sequence:
 - an *approach* phase (anchors, none pushing) sends each anchored robot to its anchor,
   round its part (``anchors.detour``); it ends when every one is within
   ``supervisor.arrive`` of it;
-- a *push* phase: each pushed part is pursued along its route (``GoalPhase.routes``, from
-  the part's pose when the phase starts) or straight to its target. Each control step the
+- a *push* phase: each pushed part is pursued along its route (``GoalPhase.routes``,
+  from where the part is when the phase starts, at the angle the route starts with, so a
+  part that turned off the plan is turned back first) or straight to its target. Angles
+  are the part's own plan frame: of the frames its outline's symmetry allows, the one
+  nearest its start angle, chosen once, so the anchors stay on the side the plan put them
+  on. Each control step the
   pose ``lookahead`` along the route from the part's closest pose is the aim; the part's
   pose stepped ``lead`` towards it places the pushing robots' goals (their anchors on the
   stepped part): a robot's error is the push, and a part that turns or lags is pushed
@@ -20,7 +24,8 @@ runs the scenario's goal phases (``config.goalspec``) as a sequence:
   within ``route_tol`` of its route's end;
 - a *settle* phase (``settle = true``) pushes the parts into their targets re-fitted to
   where they are (:meth:`targets.Targets.poses` with ``fitted``): a hexagon closes where
-  its parts meet. When every target is met the goals freeze (the robots stop).
+  its parts meet. When every target is met within ``settle_margin`` of its tolerances
+  the goals freeze (the robots stop).
 
 Re-plans, each recorded with its control step and reason (:meth:`Supervisor.report`):
 

@@ -179,7 +179,9 @@ class Supervisor:
     step_limit : no goal is farther than this from its robot, which keeps the ensemble's
         single translation, and with it every robot's impulse noise, small.
     clearance : approach routes go round a part this far outside its circumcircle.
-    route_tol : a part this close (pose distance) to its route's end has finished it.
+    route_tol : a push phase is through when every pushed part is this close (pose
+        distance) to its route's end; until then every part is pushed on (with the lead
+        shrinking near the end).
     max_repeats : a phase that misses its deadline is repeated (extended by its own
         length, a re-plan) at most this many times; then the plan moves on.
     angle_radius : length per radian in pose distances; default the largest anchor

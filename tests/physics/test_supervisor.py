@@ -212,3 +212,12 @@ def test_the_planned_hexagon_assembles_with_the_same_assembly_block():
     assert [p["phase"] for p in sup["phases"]] == [1, 2, 3, 4, 5]
     assert {"replans", "events", "phases"} <= set(sup)
     assert history["phase"][-1] == 5 and history["replans"][-1] == sup["replans"]
+
+
+@pytest.mark.slow
+def test_the_closed_loop_hexagon_survives_twenty_percent_impulse_noise():
+    """Issue 13's target: >= 90 % of 30 seeds at physics.impulse_noise = 0.2 (measured
+    30 of 30; tools/bench_assembly_robustness.py runs it against the hand-written plan)."""
+    wins = [a.run(a.load(PLANNED, {"seed": seed, "physics.impulse_noise": 0.2}))
+            .summary["assembly"]["success"] for seed in range(30)]
+    assert sum(wins) >= 27, wins

@@ -100,6 +100,9 @@ def _with_parts_tables(s) -> str:
     from assembly_sim.config.bundled import read_scenario_text
 
     text, _ = read_scenario_text(HEXAGON)
+    # without its [[targets]] table: the three diamonds are then a hexagon anywhere
+    head, _, rest = text.partition("[[targets]]")
+    text = head + rest[rest.index("\n["):] if rest else text
     lines = [line for line in text.splitlines() if not line.startswith("parts = ")]
     lines = [line.replace("steps = 2600", f"steps = {s.steps}") for line in lines]
     for x, y, angle in s.physics.parts:

@@ -113,11 +113,9 @@ def cmd_run(args: argparse.Namespace) -> int:
             f" {wrote}"
         )
         if "assembly" in s:
-            a = s["assembly"]
-            verdict = "assembled" if a["success"] else "NOT assembled"
-            print(f"hexagon {verdict}: corner spread {a['corner_spread']:.3f} (<= "
-                  f"{a['spread_tol']:g}), orientation error {a['orientation_error_deg']:.2f} deg"
-                  f" (<= {a['angle_tol_deg']:g})")
+            from .assembly.targets import describe
+
+            print(describe(s["assembly"]))
         for path in outputs.committed:
             if args.out is None or path.parent != Path(args.out):
                 print(f"wrote {path}{'/' if path.is_dir() else ''}")

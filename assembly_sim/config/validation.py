@@ -43,12 +43,10 @@ def features_used(s: Scenario) -> list[str]:
         used.append("calibration.enabled")
     if s.robots.turning_radius:
         used.append("robots.turning_radius")
-    # Parts as data (config.parts) and goals anchored to parts: counted once the registry
-    # lists them as features (only plants with parts support them).
-    if (s.parts or s.targets) and "[[parts]]" in registry.FEATURES:
+    # Parts as data (config.parts) and goals anchored to parts: only plants with parts.
+    if s.parts or s.targets:
         used.append("[[parts]]")
-    if any(phase.anchored for phase in s.goal.phases) and \
-            "anchored goal segments" in registry.FEATURES:
+    if any(phase.anchored for phase in s.goal.phases):
         used.append("anchored goal segments")
     return used
 

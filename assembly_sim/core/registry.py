@@ -30,7 +30,11 @@ FEATURES = (
     "obstacles",
     "calibration.enabled",
     "robots.turning_radius",
+    "[[parts]]",
+    "anchored goal segments",
 )
+#: Features of plants that have parts.
+_PARTS = frozenset({"[[parts]]", "anchored goal segments"})
 
 
 @dataclass(frozen=True)
@@ -107,7 +111,7 @@ ENGINES: dict[str, EngineSpec] = {
     for spec in (
         EngineSpec(
             "discrete", "assembly_sim.kinematic.engine:build_discrete",
-            features=frozenset(FEATURES),
+            features=frozenset(FEATURES) - _PARTS,
             description="kinematic unicycles, eq. 2.15 with odometry noise (numpy; a fused "
                         "numba kernel for the core policy)",
             fast=FastPath(
@@ -128,7 +132,7 @@ ENGINES: dict[str, EngineSpec] = {
         ),
         EngineSpec(
             "physics", "assembly_sim.physics.engine:build_physics",
-            features=_ALL_GOALS, check="assembly_sim.config.checks:check_physics",
+            features=_ALL_GOALS | _PARTS, check="assembly_sim.config.checks:check_physics",
             instead={"noise": "; use physics.impulse_noise"},
             options={"--trails": "its frames draw the discs and the parts; plot --kind "
                                  "trajectories draws the paths",

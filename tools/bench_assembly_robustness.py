@@ -53,7 +53,9 @@ def main() -> None:
                         help="physics.impulse_noise values, comma separated")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, help="keep the sweeps' folders here")
+    parser.add_argument("--json", action="store_true", help="also print the table as JSON, last")
     args = parser.parse_args()
+    table: dict[str, dict[str, dict[str, float]]] = {}
     levels = [float(v) for v in args.levels.split(",")]
     executor = make_executor(workers=args.workers)
     results: dict[tuple[str, float], list[dict[str, str]]] = {}
@@ -88,11 +90,19 @@ def main() -> None:
             mean = f"{sum(replans) / len(replans):.1f}" if replans else "-"
             print(f"| {label} | {level:g} | {hits} of {len(rows)} | {hits / len(rows):.0%} | "
                   f"{low:.2f} .. {high:.2f} | {mean} |")
+            key = "closed" if "closed" in label else "open"
+            table.setdefault(key, {})["noise_" + f"{level:g}".replace(".", "_")] = {
+                "assembled": hits, "runs": len(rows), "rate": hits / len(rows), "low": low,
+                "high": high, "replans": sum(replans) / len(replans) if replans else 0.0}
     runs = args.seeds * len(levels)
     print()
     for label, wall in walls.items():
         print(f"{label}: {runs} runs in {wall:.0f} s ({wall * args.workers / runs:.2f} s per "
               "run and worker)")
+    if args.json:
+        import json
+
+        print(json.dumps(table))
 
 
 if __name__ == "__main__":

@@ -206,6 +206,14 @@ def measure_sweeps() -> dict[str, Any]:
     return {"hexagon_noise": levels}
 
 
+def measure_robustness() -> dict[str, Any]:
+    """The hexagon, open loop against closed loop, 30 seeds at impulse noise 0.1 / 0.2 / 0.3."""
+    result = _bench_json("bench_assembly_robustness.py", "--seeds", "30", "--workers", "2")
+    if result is None:
+        raise SystemExit("bench_assembly_robustness.py failed")
+    return result
+
+
 SECTIONS: dict[str, Callable[[], dict[str, Any]]] = {
     "runs": measure_runs,
     "hexagon_seeds": measure_hexagon_seeds,
@@ -213,6 +221,7 @@ SECTIONS: dict[str, Callable[[], dict[str, Any]]] = {
     "bench": measure_bench,
     "reproduce": measure_reproduce,
     "sweeps": measure_sweeps,
+    "robustness": measure_robustness,
 }
 
 

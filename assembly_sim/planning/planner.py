@@ -282,15 +282,15 @@ class _Planner:
     def _travel_lag(self, i: int, path: np.ndarray, movers: Sequence[int]) -> float:
         """The lag robot i may have on ``path`` (p, 2): ``lag_travel``, less where the
         path passes nearer a part or a waiting robot (a lagging robot cuts corners by
-        about its lag), at least ``lag_near``."""
+        about its lag): 0.6 of the gap less 0.3, at least ``lag_near``."""
         pts = [path[:1]]
         for a, b in zip(path[:-1], path[1:], strict=True):
             t = np.linspace(0.0, 1.0, max(2, int(np.hypot(*(b - a)) / 0.25) + 1))[1:]
             pts.append(a + t[:, None] * (b - a))
         samples = np.vstack(pts)
         # the ends are where the robot waits or engages: near parts by design
-        keep = (np.hypot(*(samples - path[0]).T) > 2.0) & \
-            (np.hypot(*(samples - path[-1]).T) > 2.0)
+        keep = (np.hypot(*(samples - path[0]).T) > 0.5) & \
+            (np.hypot(*(samples - path[-1]).T) > 1.0)
         samples = samples[keep]
         if not len(samples):
             return self.s.lag_travel
@@ -302,7 +302,8 @@ class _Planner:
         if others:
             d = np.hypot(*(samples[:, None, :] - self.tl.goal[others][None]).transpose(2, 0, 1))
             gap = min(gap, float(d.min()) - 2 * self.r)
-        return float(np.clip(gap - 0.5, self.s.lag_near, self.s.lag_travel))
+        # round a corner a robot lagging by L cuts in by up to about L: keep a margin
+        return float(np.clip(0.6 * (gap - 0.3), self.s.lag_near, self.s.lag_travel))
 
     def straight(self, robots: Sequence[int], goals: Sequence[np.ndarray], lag: float,
                  label: str, hold_taus: float | None = None) -> None:
@@ -351,9 +352,10 @@ class _Planner:
 
     def back_off(self, k: int, robots: Sequence[int], contacts: Sequence[Contact],
                  label: str) -> None:
-        """Robots step back from their contacts of part k (at its current pose)."""
-        stand = self.contacts_world(k, contacts, self.s.standoff)
-        self.straight(robots, stand, self.s.lag_engage, f"back off part {k}: {label}", 1.0)
+        """Robots step back from their contacts of part k (at its current pose) as far as
+        a travel starts from (``approach``), slowly (the way to go round is not free)."""
+        stand = self.contacts_world(k, contacts, self.s.approach)
+        self.straight(robots, stand, self.s.lag_near, f"back off part {k}: {label}", 1.0)
 
     # -- turning ----------------------------------------------------------------------------
 

@@ -38,7 +38,7 @@ def plan_inputs(scenario: Any) -> tuple[list[Any], list[Any], Any]:
 def plan_text(scenario: Any, source: str) -> tuple[str, Any]:
     """The planned scenario as TOML text, and its plan."""
     from .config.scenario import loads, scenario_table
-    from .planning.fragment import phases_toml, scenario_toml
+    from .planning.fragment import anchored_phases, phases_toml, scenario_toml
     from .planning.scenario import SETTLE_STEPS, planned_scenario, scenario_plan
 
     outlines, starts, targets = plan_inputs(scenario)
@@ -52,12 +52,20 @@ def plan_text(scenario: Any, source: str) -> tuple[str, Any]:
     header = [
         f"# The automatic assembly plan of {source}, written by `assembly-sim plan`:",
         "# the goal phases the planner made for its parts, targets and robots. Run, render",
-        "# or edit it like any scenario; it does not plan again. Each phase says what it does.",
+        "# or edit it like any scenario; it does not plan again. Each phase says what it does",
+        "# (timed, open loop; with goal.plan = \"closed\" anchored to the parts they work on",
+        "# and run by the closed-loop supervisor).",
         f"# {len(plan.phases)} phases, {plan.steps} control steps (the run goes on "
         f"{SETTLE_STEPS} more);",
         f"# parts staged in the order {', '.join(map(str, plan.order))}; {teams}.",
     ]
-    body = scenario_toml(table, defaults, phases_toml(plan, per))
+    if scenario.goal.plan != "closed":
+        goal = phases_toml(plan, per)
+    else:  # anchored to the parts, as the engine runs goal.plan = "closed"
+        titles: list[str] = []
+        phases = anchored_phases(plan, per, titles)
+        goal = phases_toml(plan, per, phases=phases, titles=titles)
+    body = scenario_toml(table, defaults, goal)
     return "\n".join(header) + "\n" + body, plan
 
 

@@ -180,7 +180,9 @@ class Formation:
     Headings (start only): ``constant`` = ``heading``, ``random`` = uniform on [0, 2 pi),
     ``polar`` = each robot's polar angle about ``center`` (Fig. 3.2).
     ``plan = "auto"`` (goal only, physics): the automatic planner (``assembly_sim.planning``)
-    writes ``shape``, ``points`` and ``phases`` from the parts' starts and targets.
+    writes ``shape``, ``points`` and ``phases`` from the parts' starts and targets, as
+    timed phases; ``"closed"`` (experimental): the same plan with the phases that work on
+    parts anchored to them, run by the closed-loop supervisor.
     """
 
     shape: Shape = "word"
@@ -194,7 +196,7 @@ class Formation:
     heading: float = 0.0
     headings: Headings = "constant"
     phases: tuple[GoalPhase, ...] = bound((), items=L.MAX_PHASES)
-    plan: Literal["none", "auto"] = "none"
+    plan: Literal["none", "auto", "closed"] = "none"
 
     def __post_init__(self) -> None:
         # Spaces, controls and format characters (a zero-width space) draw no outline.

@@ -102,12 +102,12 @@ def _check_goals(s: Scenario) -> None:
         previous = phase.until
     if s.start.plan != "none":
         raise ScenarioError("start.plan: the planner plans goals; put it under goal.plan")
-    if s.goal.plan == "auto":
+    if s.goal.plan != "none":
         if s.engine != "physics":
-            raise ScenarioError('goal.plan = "auto" plans how robots push parts: it needs '
-                                'engine = "physics"')
+            raise ScenarioError(f'goal.plan = "{s.goal.plan}" plans how robots push parts: it '
+                                'needs engine = "physics"')
         if s.goal.phases:
-            raise ScenarioError('goal.plan = "auto" writes the goal phases: remove '
+            raise ScenarioError(f'goal.plan = "{s.goal.plan}" writes the goal phases: remove '
                                 'goal.phases, or the plan')
     if s.goal.phases and s.goal.shape != "trajectory":
         raise ScenarioError('goal.phases needs goal.shape = "trajectory"')

@@ -72,7 +72,7 @@ def build_physics(scenario: Scenario, rng: np.random.Generator,
     plant = PhysicsPlant(eps, physics_params(scenario), layout, rng)
     belief = initial_belief(scenario.calibration, eps)
     targets = Targets(parts, outlines, scenario.targets, p.spread_tol, p.angle_tol_deg)
-    if scenario.goal.plan == "auto":  # the automatic planner writes the goal phases
+    if scenario.goal.plan != "none":  # the automatic planner writes the goal phases
         from ..planning.scenario import planned_scenario
 
         scenario = planned_scenario(scenario, outlines, starts, targets)

@@ -36,6 +36,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -306,7 +307,8 @@ class _Planner:
         return float(np.clip(0.6 * (gap - 0.3), self.s.lag_near, self.s.lag_travel))
 
     def straight(self, robots: Sequence[int], goals: Sequence[np.ndarray], lag: float,
-                 label: str, hold_taus: float | None = None) -> None:
+                 label: str, hold_taus: float | None = None,
+                 meta: dict[str, Any] | None = None) -> None:
         """Move ``robots`` straight to ``goals`` together (one speed), then hold."""
         moves = {}
         length = 0.0
@@ -315,7 +317,7 @@ class _Planner:
             moves[i] = move
             length = max(length, move.length(self.tl.goal[i]))
         steps = self.timing.move_steps(length, lag, list(robots))
-        self.tl.add(steps, moves, label, self.poses)
+        self.tl.add(steps, moves, label, self.poses, meta)
         self.tl.hold(self.timing.hold_steps(list(robots), hold_taus), label + " (hold)",
                      self.poses)
 
@@ -345,9 +347,12 @@ class _Planner:
         robots = self.assign(team, far)
         self.travel(robots, far, k, f"approach part {k}: {label}")
         stand = self.contacts_world(k, contacts, self.s.standoff)
-        self.straight(robots, stand, self.s.lag_near, f"near part {k}: {label}")
+        anchors = _anchors(k, robots, contacts)
+        self.straight(robots, stand, self.s.lag_near, f"near part {k}: {label}",
+                      meta={"kind": "near", "anchors": anchors, "standoff": self.s.standoff})
         touch = self.contacts_world(k, contacts)
-        self.straight(robots, touch, self.s.lag_engage, f"engage part {k}: {label}")
+        self.straight(robots, touch, self.s.lag_engage, f"engage part {k}: {label}",
+                      meta={"kind": "engage", "anchors": anchors, "standoff": 0.0})
         return robots
 
     def back_off(self, k: int, robots: Sequence[int], contacts: Sequence[Contact],
@@ -355,7 +360,9 @@ class _Planner:
         """Robots step back from their contacts of part k (at its current pose) as far as
         a travel starts from (``approach``), slowly (the way to go round is not free)."""
         stand = self.contacts_world(k, contacts, self.s.approach)
-        self.straight(robots, stand, self.s.lag_near, f"back off part {k}: {label}", 1.0)
+        self.straight(robots, stand, self.s.lag_near, f"back off part {k}: {label}", 1.0,
+                      meta={"kind": "back_off", "anchors": _anchors(k, robots, contacts),
+                            "standoff": self.s.approach})
 
     # -- turning ----------------------------------------------------------------------------
 
@@ -373,8 +380,11 @@ class _Planner:
             moves[i] = self.tl.arc(centre, self.tl.goal[i], angle)
             length = max(length, moves[i].length(self.tl.goal[i]))
         steps = self.timing.move_steps(length, self.s.lag_turn, list(robots))
+        before = tuple(float(v) for v in self.poses[k])
         self.poses[k] = shape.pose_at(centre, self.poses[k][2] + angle)
-        self.tl.add(steps, moves, f"turn part {k} by {math.degrees(angle):.1f} deg", self.poses)
+        self.tl.add(steps, moves, f"turn part {k} by {math.degrees(angle):.1f} deg", self.poses,
+                    {"kind": "push", "anchors": _anchors(k, robots, contacts),
+                     "routes": {k: (before, tuple(float(v) for v in self.poses[k]))}})
         self.tl.hold(self.timing.hold_steps(list(robots)), f"turn part {k} (hold)", self.poses)
         self.back_off(k, robots, contacts, "turn")
 
@@ -484,6 +494,7 @@ class _Planner:
                                            reach=self.s.push_reach)
             robots = self.grasp(k, team, contacts, label)
             pivot0 = shape.pivot_world(self.poses[k])
+            angle0 = float(self.poses[k][2])
             moves = {}
             for i, c in zip(robots, self.contacts_world(k, contacts), strict=True):
                 moves[i] = self.tl.path(leg[1:] + (c - pivot0))
@@ -493,10 +504,21 @@ class _Planner:
             turn = math.radians(shape.push_alignment(d_part, self.r, count=len(team),
                                                      reach=self.s.push_reach))
             self.poses[k] = shape.pose_at(leg[-1], self.poses[k][2] + turn)
-            self.tl.add(steps, moves, f"push part {k}: {label}", self.poses)
+            route = tuple(tuple(float(v) for v in shape.pose_at(point, angle0))
+                          for point in leg[:-1]) + (tuple(float(v) for v in self.poses[k]),)
+            self.tl.add(steps, moves, f"push part {k}: {label}", self.poses,
+                        {"kind": "push", "anchors": _anchors(k, robots, contacts),
+                         "routes": {k: route}})
             self.tl.hold(self.timing.hold_steps(robots), f"push part {k} (hold)", self.poses)
             self.back_off(k, robots, contacts, label)
         return robots, contacts
+
+
+def _anchors(k: int, robots: Sequence[int], contacts: Sequence[Contact]
+             ) -> dict[int, tuple[int, tuple[float, float]]]:
+    """Robot -> (part, its contact point in the part's frame)."""
+    return {int(i): (int(k), (float(c.point[0]), float(c.point[1])))
+            for i, c in zip(robots, contacts, strict=True)}
 
 
 def _split_legs(path: np.ndarray, regrasp_deg: float) -> list[np.ndarray]:
@@ -734,10 +756,13 @@ def _settle(planner: _Planner, waiting: dict[int, tuple[list[int], tuple[Contact
     s = planner.s
     robots: list[int] = []
     touch: list[np.ndarray] = []
+    anchors: dict[int, tuple[int, tuple[float, float]]] = {}
     for k, (team, contacts) in sorted(waiting.items()):
         robots += team
         touch += planner.contacts_world(k, contacts)
-    planner.straight(robots, touch, s.lag_engage, "engage all parts")
+        anchors.update(_anchors(k, team, contacts))
+    planner.straight(robots, touch, s.lag_engage, "engage all parts",
+                     meta={"kind": "engage", "anchors": anchors, "standoff": 0.0})
     moves = {}
     length = 0.0
     ends: dict[int, np.ndarray] = {}
@@ -755,7 +780,8 @@ def _settle(planner: _Planner, waiting: dict[int, tuple[list[int], tuple[Contact
         length = max(length, float(np.hypot(*shift)))
         planner.poses[k] = targets[k]
     steps = planner.timing.move_steps(length, s.lag_settle, robots)
-    planner.tl.add(steps, moves, "push all parts into place", planner.poses)
+    planner.tl.add(steps, moves, "push all parts into place", planner.poses,
+                   {"kind": "settle", "anchors": anchors})
     planner.tl.hold(planner.timing.hold_steps(robots, s.settle_taus), "settle", planner.poses)
     back = []
     for k, (team, _) in sorted(waiting.items()):
@@ -763,4 +789,5 @@ def _settle(planner: _Planner, waiting: dict[int, tuple[list[int], tuple[Contact
         press = 0.0 if alone else s.overpress
         for i in team:
             back.append(ends[i] + (s.release + press) * dock[k])
-    planner.straight(robots, back, s.lag_engage, "release", 2.0)
+    planner.straight(robots, back, s.lag_engage, "release", 2.0,
+                     meta={"kind": "release", "anchors": anchors, "standoff": s.release})

@@ -27,7 +27,7 @@ from ..config.goalspec import GoalPhase
 from ..config.scenario import Scenario
 from ..core.errors import ScenarioError
 from ..goals.formations import formation_points
-from .fragment import goal_phases
+from .fragment import anchored_phases, goal_phases
 from .geometry import polygon_gap
 from .planner import Part, Plan, Problem, plan_assembly
 from .shapes import PartShape
@@ -163,7 +163,9 @@ def planned_scenario(scenario: Scenario, outlines: Sequence[Any], starts: Sequen
     if steps == "check" and scenario.steps < need:
         raise ScenarioError(f'steps = {scenario.steps} is shorter than the plan of goal.plan = '
                             f'"auto" ({plan.steps} control steps): set steps >= {need}')
-    phases: tuple[GoalPhase, ...] = goal_phases(plan, per)
+    closed = scenario.goal.plan == "closed"
+    phases: tuple[GoalPhase, ...] = anchored_phases(plan, per) if closed else \
+        goal_phases(plan, per)
     changes: dict[str, Any] = {
         "goal.shape": "trajectory",
         "goal.points": [list(p) for p in plan.start.tolist()],
@@ -188,6 +190,17 @@ def _phase_table(phase: GoalPhase) -> dict[str, Any]:
             segments.append({"arc": {"centre": list(a.centre), "radius": a.radius,
                                      "start_deg": a.start_deg, "sweep_deg": a.sweep_deg},
                              **({} if seg.start is None else {"start": list(seg.start)})})
+        elif seg.anchor is not None:
+            anchor = seg.anchor
+            segments.append({"anchor": {"part": anchor.part, "point": list(anchor.point),
+                                        **({"push": True} if anchor.push else
+                                           {"standoff": anchor.standoff})}})
         else:
             segments.append({"polyline": [list(p) for p in seg.polyline]})
-    return {"until": phase.until, "segments": segments}
+    table: dict[str, Any] = {"until": phase.until, "segments": segments}
+    if phase.routes:
+        table["routes"] = [{"part": r.part, "poses": [list(p) for p in r.poses]}
+                           for r in phase.routes]
+    if phase.settle:
+        table["settle"] = True
+    return table

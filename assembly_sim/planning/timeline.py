@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -75,13 +76,23 @@ Move = Hold | PathMove | ArcMove
 
 @dataclass(frozen=True)
 class PlannedPhase:
-    """One phase: ``steps`` control steps, ``moves[i]`` for robot i, a label, and the
-    planned part poses at its end ((k, 3))."""
+    """One phase: ``steps`` control steps, ``moves[i]`` for robot i, a label, the
+    planned part poses at its end ((k, 3)), and what it does as data (``meta``):
+
+    - ``kind``: ``travel``, ``hold``, ``near``, ``engage``, ``back_off``, ``push``,
+      ``settle`` or ``release``;
+    - ``anchors``: robot -> (part, (u, v)): the robot's contact point in the part's frame
+      (the robots that work on parts in this phase);
+    - ``standoff``: how far out from its contact each anchored robot stands [length];
+    - ``routes``: part -> ((x, y, angle), ...): the poses a push takes the part through,
+      from where it starts.
+    """
 
     steps: int
     moves: tuple[Move, ...]
     label: str
     parts: np.ndarray = field(repr=False)
+    meta: Mapping[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
 
 class Timeline:
@@ -121,14 +132,16 @@ class Timeline:
         return ArcMove((_r(centre[0]), _r(centre[1])), _r(math.hypot(rel[0], rel[1])),
                        _r(math.degrees(math.atan2(rel[1], rel[0]))), _r(math.degrees(sweep)))
 
-    def add(self, steps: int, moves: Mapping[int, Move], label: str, parts: np.ndarray) -> None:
+    def add(self, steps: int, moves: Mapping[int, Move], label: str, parts: np.ndarray,
+            meta: Mapping[str, Any] | None = None) -> None:
         """Append a phase of ``steps`` control steps; robots not in ``moves`` hold."""
         chosen = tuple(moves.get(i, Hold()) for i in range(self.n))
         for i, move in enumerate(chosen):
             if isinstance(move, PathMove | ArcMove):
                 self.goal[i] = move.end
-        self.phases.append(PlannedPhase(int(steps), chosen, label, np.array(parts, float)))
+        self.phases.append(PlannedPhase(int(steps), chosen, label, np.array(parts, float),
+                                        dict(meta or {"kind": "travel"})))
 
     def hold(self, steps: int, label: str, parts: np.ndarray) -> None:
         """Append a phase in which every goal stays."""
-        self.add(steps, {}, label, parts)
+        self.add(steps, {}, label, parts, {"kind": "hold"})

@@ -19,13 +19,17 @@ GOLDENS = ROOT / "tests" / "goldens"
 NO_GOLDEN = {"swarm_clearing"}
 PHYSICS = [SCENARIOS / f"{name}.toml" for name, _ in bundled_names()
            if load(name).engine == "physics" and name not in NO_GOLDEN]
+#: The planner's scenarios run 10^4 to 3.4 x 10^4 control steps (2 to 9 s each).
+SLOW = ("planned/",)
 
 
 def test_there_are_physics_scenarios_to_check():
     assert PHYSICS and all((GOLDENS / f"{load(p).name}.json").exists() for p in PHYSICS)
 
 
-@pytest.mark.parametrize("path", PHYSICS, ids=lambda p: str(p.relative_to(SCENARIOS)))
+@pytest.mark.parametrize("path", [
+    pytest.param(p, marks=pytest.mark.slow) if str(p.relative_to(SCENARIOS)).startswith(SLOW)
+    else p for p in PHYSICS], ids=lambda p: str(p.relative_to(SCENARIOS)))
 def test_final_poses_match_the_golden(path, assert_final_poses):
     assert_final_poses(path, GOLDENS / f"{load(path).name}.json")
 

@@ -12,11 +12,10 @@ import pytest
 
 gym = pytest.importorskip("gymnasium")
 
-from assembly_sim.physics.assembly import H  # noqa: E402
-
 import assembly_sim.envs as envs  # noqa: E402
 from assembly_sim import ScenarioError, load, run, with_changes  # noqa: E402
 from assembly_sim.envs import EnsembleAgent, EnsembleEnv, HexagonEnv, RandomAgent  # noqa: E402
+from assembly_sim.physics.assembly import H  # noqa: E402
 
 SMALL = {
     "assembly_sim/Ensemble-v0": {"overrides": {"steps": 10, "robots.count": 30}},

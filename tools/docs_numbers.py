@@ -206,6 +206,25 @@ def measure_sweeps() -> dict[str, Any]:
     return {"hexagon_noise": levels}
 
 
+def measure_planned() -> dict[str, Any]:
+    """The planner's bundled scenarios: success over 30 seeds at impulse noise 0.1 and 0.2."""
+    out: dict[str, Any] = {}
+    for name in ("hexagon", "hexagon_moved", "two_hexagons", "square"):
+        with tempfile.TemporaryDirectory() as tmp:
+            subprocess.run([sys.executable, "-m", "assembly_sim", "sweep", f"planned/{name}",
+                            "--grid", "physics.impulse_noise=0.1,0.2", "--seeds", "30",
+                            "--workers", "2", "--out", f"{tmp}/s", "--quiet"], check=True)
+            data = json.loads((Path(tmp) / "s" / "sweep.json").read_text())
+        levels = {}
+        for point in data["points"]:
+            noise = point["point"]["physics.impulse_noise"]
+            rate = point["metrics"]["assembly.success"]
+            levels["noise_" + f"{noise:g}".replace(".", "_")] = {
+                "runs": point["runs"], "successes": rate["successes"], "rate": rate["rate"]}
+        out[name] = levels
+    return out
+
+
 def measure_robustness() -> dict[str, Any]:
     """The hexagon, open loop against closed loop, 30 seeds at impulse noise 0.1 / 0.2 / 0.3."""
     result = _bench_json("bench_assembly_robustness.py", "--seeds", "30", "--workers", "2")
@@ -222,6 +241,7 @@ SECTIONS: dict[str, Callable[[], dict[str, Any]]] = {
     "reproduce": measure_reproduce,
     "sweeps": measure_sweeps,
     "robustness": measure_robustness,
+    "planned": measure_planned,
 }
 
 

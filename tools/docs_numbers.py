@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import fcntl
 import json
 import os
 import platform
@@ -249,16 +250,27 @@ def load_numbers() -> dict[str, Any]:
     return json.loads(NUMBERS.read_text()) if NUMBERS.exists() else {}
 
 
+def store(name: str, entry: dict[str, Any]) -> None:
+    """Write one section into ``numbers.json``, re-read under a lock: measurements of other
+    sections that finished meanwhile (another ``measure`` running) are kept."""
+    with open(NUMBERS.with_suffix(".lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        numbers = load_numbers()
+        numbers[name] = entry
+        staged = NUMBERS.with_suffix(".tmp")
+        staged.write_text(json.dumps(numbers, indent=1, sort_keys=True) + "\n")
+        os.replace(staged, NUMBERS)
+
+
 def measure(sections: list[str]) -> None:
-    numbers = load_numbers()
     where = machine()
     for name in sections:
         began = time.perf_counter()
         values = SECTIONS[name]()
-        numbers[name] = {"measured": datetime.date.today().isoformat(), "machine": where,
-                         "seconds": round(time.perf_counter() - began, 1), "values": values}
-        NUMBERS.write_text(json.dumps(numbers, indent=1, sort_keys=True) + "\n")
-        print(f"{name}: measured in {numbers[name]['seconds']} s")
+        entry = {"measured": datetime.date.today().isoformat(), "machine": where,
+                 "seconds": round(time.perf_counter() - began, 1), "values": values}
+        store(name, entry)
+        print(f"{name}: measured in {entry['seconds']} s")
 
 
 def lookup(numbers: dict[str, Any], key: str) -> Any:

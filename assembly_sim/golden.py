@@ -28,8 +28,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from .config.geometry import rotational_symmetry
 from .config.schema import ScenarioError
 
 __all__ = [
@@ -99,26 +98,6 @@ class Deviation:
         if isinstance(self.golden, bool) or isinstance(self.got, bool):
             return self.golden != self.got
         return not self.difference <= self.tolerance
-
-
-def rotational_symmetry(vertices: Any, max_order: int = 12) -> int:
-    """The largest k such that turning the polygon by 360/k degrees maps it onto itself.
-
-    >>> rotational_symmetry([[-5, 0], [0, -2.9], [5, 0], [0, 2.9]])
-    2
-    >>> rotational_symmetry([[1, 1], [-1, 1], [-1, -1], [1, -1]])
-    4
-    """
-    pts = np.asarray(vertices, dtype=float)
-    pts = pts - pts.mean(axis=0)
-    scale = max(float(np.abs(pts).max()), 1e-12)
-    for k in range(max_order, 1, -1):
-        a = 2 * math.pi / k
-        rot = pts @ np.array([[math.cos(a), math.sin(a)], [-math.sin(a), math.cos(a)]])
-        gaps = np.linalg.norm(rot[:, None, :] - pts[None, :, :], axis=2).min(axis=1)
-        if gaps.max() <= 1e-6 * scale:
-            return k
-    return 1
 
 
 def _angle_diff_deg(a: float, b: float, symmetry: int = 1) -> float:

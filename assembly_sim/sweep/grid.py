@@ -29,6 +29,7 @@ from typing import Any, Literal, get_args, get_origin
 
 from .. import Scenario, ScenarioError
 from ..config.schema import describe, dotted_keys, value_type_of
+from ..config.tomlwrite import toml_text
 
 __all__ = [
     "Axis", "cell_text", "parse_assignment", "parse_axis", "parse_seeds", "split_values",
@@ -325,45 +326,6 @@ def parse_seeds(text: str | int) -> tuple[int, ...]:
     if b < a:
         raise ScenarioError(f"--seeds {raw}: the range is empty (B < A)")
     return tuple(range(a, b + 1))
-
-
-def toml_text(value: Any) -> str:
-    """``value`` as TOML text that ``--set KEY=...`` reads back as the same value.
-
-    Floats use ``repr``, the shortest text that round-trips, so a row reproduces bit
-    for bit.
-    """
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        if math.isnan(value):
-            return "nan"
-        if math.isinf(value):
-            return "inf" if value > 0 else "-inf"
-        return repr(value)
-    if isinstance(value, str):
-        return _toml_string(value)
-    if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(toml_text(v) for v in value) + "]"
-    if isinstance(value, dict):
-        return "{" + ", ".join(f"{_toml_string(k)} = {toml_text(v)}"
-                               for k, v in value.items()) + "}"
-    raise TypeError(f"no TOML text for {value!r}")
-
-
-def _toml_string(text: str) -> str:
-    """A TOML basic string: quotes, backslashes and control characters escaped."""
-    out = []
-    for ch in text:
-        if ch in '"\\':
-            out.append("\\" + ch)
-        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
-            out.append(f"\\u{ord(ch):04x}")
-        else:
-            out.append(ch)
-    return '"' + "".join(out) + '"'
 
 
 def cell_text(value: Any) -> str:

@@ -66,6 +66,7 @@ __all__ = [
     "Target",
     "apply_override",
     "apply_overrides",
+    "key_type",
     "load",
     "loads",
     "scenario_table",
@@ -504,7 +505,17 @@ def _parse_value(key: str, text: str, hint: Any) -> Any:
         raise ScenarioError(f"--set {key}={text}: expected {describe(hint)}") from None
 
 
-def _key_hint(key: str, origin: str) -> Any:
+def key_type(key: str, origin: str) -> Any:
+    """The type hint of scenario key ``key`` (dotted), or a one-line ``ScenarioError``
+    ``"{origin}: unknown key ..."`` with the closest known key.
+
+    >>> key_type("noise.alpha1", "--set")
+    <class 'float'>
+    >>> key_type("robots.cout", "--set")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    assembly_sim...ScenarioError: --set: unknown key 'robots.cout'; did you mean 'robots.count'?
+    """
     try:
         return value_type_of(Scenario, key)
     except KeyError:
@@ -534,7 +545,7 @@ def apply_override(table: dict[str, Any], assignment: str) -> None:
                             "character; give the value on one line")
     if not sep or not key:
         raise ScenarioError(f"--set {assignment!r}: expected KEY=VALUE, e.g. robots.count=60")
-    hint = _key_hint(key, "--set")
+    hint = key_type(key, "--set")
     _assign(table, key, _parse_value(key, text.strip(), hint), "--set")
 
 
@@ -546,7 +557,7 @@ def apply_overrides(table: dict[str, Any], overrides: Overrides) -> None:
     """Apply ``overrides`` to a raw scenario table, in place (validated when parsed)."""
     if isinstance(overrides, Mapping):
         for key, value in overrides.items():
-            _key_hint(key, "override")
+            key_type(key, "override")
             _assign(table, key, _plain(value), "override")
         return
     if isinstance(overrides, str):

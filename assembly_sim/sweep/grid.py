@@ -27,8 +27,9 @@ from dataclasses import dataclass
 from decimal import Decimal, localcontext
 from typing import Any, Literal, get_args, get_origin
 
-from .. import Scenario, ScenarioError
-from ..config.schema import describe, dotted_keys, value_type_of
+from .. import ScenarioError
+from ..config.scenario import key_type
+from ..config.schema import describe
 from ..config.tomlwrite import toml_text
 
 __all__ = [
@@ -126,18 +127,6 @@ def split_values(text: str, where: str | None = None) -> list[str]:
     if any(not p for p in pieces):
         raise ScenarioError(f"{where}: an empty value between commas")
     return pieces
-
-
-def _hint(key: str, flag: str) -> Any:
-    """The schema's type hint for ``key``, or a one-line error with a did-you-mean."""
-    try:
-        return value_type_of(Scenario, key)
-    except KeyError:
-        import difflib
-
-        close = difflib.get_close_matches(key, dotted_keys(Scenario), n=1)
-        hint_text = f"; did you mean {close[0]!r}?" if close else ""
-        raise ScenarioError(f"{flag}: unknown key {key!r}{hint_text}") from None
 
 
 def _takes_text(hint: Any) -> bool:
@@ -243,7 +232,7 @@ def parse_assignment(text: str, flag: str) -> tuple[tuple[str, ...], str]:
     if len(set(keys)) != len(keys):
         raise ScenarioError(f"{flag} {text!r}: a key is repeated")
     for key in keys:
-        _hint(key, flag)
+        key_type(key, flag)
     return keys, spec.strip()
 
 
@@ -255,7 +244,7 @@ def parse_axis(text: str) -> Axis:
 
 def axis_from_spec(keys: tuple[str, ...], spec: str) -> Axis:
     """The axis for ``keys`` from a spec string (the text after ``=``)."""
-    hints = [_hint(k, "--grid") for k in keys]
+    hints = [key_type(k, "--grid") for k in keys]
     label = ",".join(keys)
     values: list[Any] = []
     pieces = split_values(spec, f"--grid {label}={spec}")
@@ -278,7 +267,7 @@ def axis_from_spec(keys: tuple[str, ...], spec: str) -> Axis:
 
 def axis_from_list(keys: tuple[str, ...], items: list[Any], where: str) -> Axis:
     """An axis from a sweep file's TOML array: values already typed by TOML."""
-    hints = [_hint(k, where) for k in keys]
+    hints = [key_type(k, where) for k in keys]
     values = []
     for item in items:
         value = _frozen(item)

@@ -35,6 +35,7 @@ from typing import Any
 
 from .. import Scenario, ScenarioError
 from ..config.bundled import read_scenario_text
+from ..config.scenario import key_type
 from ..config.schema import value_type_of
 from .grid import (
     Axis,
@@ -129,20 +130,13 @@ class Sweep:
     def from_definition(cls, d: dict[str, Any]) -> Sweep:
         """The sweep a sweep.json ``definition`` describes."""
         try:
-            sets = tuple((k, typed_value(k, _key_hint(k, "set"), v, f"set {k}"))
+            sets = tuple((k, typed_value(k, key_type(k, "set"), v, f"set {k}"))
                          for k, v in d["set"].items())
             return cls(d["scenario"], d["source"], d["scenario_text"], sets,
                        tuple(Axis.from_dict(a) for a in d["grid"]),
                        tuple(int(s) for s in d["seeds"]), d.get("description", ""))
         except (KeyError, TypeError, AttributeError, ValueError, OverflowError) as err:
             raise ScenarioError(f"sweep.json: the definition is incomplete ({err})") from None
-
-
-def _key_hint(key: str, where: str) -> Any:
-    try:
-        return value_type_of(Scenario, key)
-    except KeyError:
-        raise ScenarioError(f"{where}: unknown key {key!r}") from None
 
 
 def _is_section(key: str) -> bool:
@@ -230,7 +224,7 @@ def read_sweep_file(source: str | Path) -> SweepFile:
     sets = []
     for key, value in _flatten(table.get("set", {})).items():
         where = f"{path}: [set] {key}"
-        hint = _key_hint(key, where)
+        hint = key_type(key, where)
         sets.append((key, typed_value(key, hint, toml_text(value), where)))
     axes = []
     for label, value in _flatten(table.get("grid", {}), grid=True).items():
@@ -264,7 +258,7 @@ def parse_sets(assignments: Sequence[str]) -> Pairs:
         (key, *more), value_text = parse_assignment(text, "--set")
         if more:
             raise ScenarioError(f"--set {text!r}: one key per --set")
-        pairs.append((key, typed_value(key, _key_hint(key, "--set"), value_text,
+        pairs.append((key, typed_value(key, key_type(key, "--set"), value_text,
                                        f"--set {text}")))
     return tuple(pairs)
 

@@ -79,7 +79,8 @@ def test_sweep_file_nested_and_dotted_keys_and_the_command_line_on_top(tmp_path)
 @pytest.mark.parametrize("text, problem", [
     ("scenario = 'thesis/obstacles'\ngrids = {}\n", "unknown key 'grids'"),
     ("scenario = 'thesis/obstacles'\n[grid]\nsteps = 5\n", "must be a list of values or a spec"),
-    ("scenario = 'thesis/obstacles'\n[set]\nnoise.alpah1 = 5\n", "unknown key 'noise.alpah1'"),
+    ("scenario = 'thesis/obstacles'\n[set]\nnoise.alpah1 = 5\n",
+     "unknown key 'noise.alpah1'; did you mean 'noise.alpha1'"),
     ("scenario = 'thesis/obstacles'\nseeds = true\n", "seeds must be"),
     ("scenario = 'thesis/obstacles'\n[grid]\nsteps = []\n", "the list of values is empty"),
     ("scenario = [\n", "not valid TOML"),

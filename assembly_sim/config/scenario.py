@@ -70,6 +70,7 @@ __all__ = [
     "load",
     "loads",
     "scenario_table",
+    "takes_words",
     "with_changes",
 ]
 
@@ -485,12 +486,19 @@ class Scenario:
         return with_changes(self, changes, **top)
 
 
-def _takes_words(hint: Any) -> bool:
-    """Whether a key of type ``hint`` accepts a bare word (a string or a choice)."""
+def takes_words(hint: Any) -> bool:
+    """Whether a key of type ``hint`` accepts a bare word (a string or a choice), also as
+    one arm of a union (``calibration.initial``: ``"known"``, ``"ones"`` or numbers).
+
+    >>> takes_words(str), takes_words(Literal["known", "ones"] | tuple[float, ...])
+    (True, True)
+    >>> takes_words(float | None)
+    False
+    """
     if hint is str or get_origin(hint) is Literal:
         return True
     return get_origin(hint) in (types.UnionType, typing.Union) and any(
-        _takes_words(arg) for arg in get_args(hint))
+        takes_words(arg) for arg in get_args(hint))
 
 
 def _parse_value(key: str, text: str, hint: Any) -> Any:
@@ -500,7 +508,7 @@ def _parse_value(key: str, text: str, hint: Any) -> Any:
     except RecursionError:
         raise ScenarioError(f"--set {key}: the value is nested too deeply") from None
     except tomllib.TOMLDecodeError:
-        if _takes_words(hint):
+        if takes_words(hint):
             return text
         raise ScenarioError(f"--set {key}={text}: expected {describe(hint)}") from None
 

@@ -25,10 +25,10 @@ import types
 import typing
 from dataclasses import dataclass
 from decimal import Decimal, localcontext
-from typing import Any, Literal, get_args, get_origin
+from typing import Any, get_args, get_origin
 
 from .. import ScenarioError
-from ..config.scenario import key_type
+from ..config.scenario import key_type, takes_words
 from ..config.schema import describe
 from ..config.tomlwrite import toml_text
 
@@ -129,10 +129,6 @@ def split_values(text: str, where: str | None = None) -> list[str]:
     return pieces
 
 
-def _takes_text(hint: Any) -> bool:
-    return hint is str or get_origin(hint) is Literal
-
-
 def _options(hint: Any) -> tuple[Any, ...]:
     """The types a hint allows: ``float | None`` -> (float,); ``int`` -> (int,)."""
     if get_origin(hint) in (types.UnionType, typing.Union):
@@ -160,7 +156,7 @@ def typed_value(key: str, hint: Any, text: str, where: str) -> Any:
     except RecursionError:
         raise ScenarioError(f"{where}: the value is nested too deeply") from None
     except tomllib.TOMLDecodeError:
-        if _takes_text(hint):
+        if takes_words(hint):
             return text
         raise ScenarioError(f"{where}: {text!r} is not {describe(hint)}") from None
     if _is_float(hint) and isinstance(value, int) and not isinstance(value, bool):
@@ -217,7 +213,7 @@ def _typed_number(key: str, hint: Any, value: int | float, where: str) -> Any:
         raise ScenarioError(f"{where}: gives {value!r}; {key} expects {describe(hint)}")
     if _is_float(hint):
         return float(value)
-    if hint is bool or _takes_text(hint):
+    if hint is bool or takes_words(hint):
         raise ScenarioError(f"{where}: {key} expects {describe(hint)}, not a range of numbers")
     return value
 

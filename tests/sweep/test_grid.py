@@ -9,6 +9,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from assembly_sim import ScenarioError
+from assembly_sim.config.scenario import key_type
+from assembly_sim.sweep import build_sweep
 from assembly_sim.sweep.grid import (
     cell_text,
     parse_axis,
@@ -67,6 +69,16 @@ def test_values_take_the_type_of_their_key():
     assert alpha.values == (0.0, 1.0) and all(type(v) is float for v in alpha.values)
     assert parse_axis("control.unidirectional=true,false").values == (True, False)
     assert parse_axis('start.text=ROBOTICS,"A,B"').values == ("ROBOTICS", "A,B")
+
+
+def test_bare_words_for_a_key_that_takes_a_word_or_numbers():
+    """calibration.initial is 'known', 'ones' or a list: bare words as in ``run --set``."""
+    axis = parse_axis("calibration.initial=known,ones,[1.0, 1.25]")
+    assert axis.values == ("known", "ones", (1.0, 1.25))
+    hint = key_type("calibration.initial", "t")
+    assert typed_value("calibration.initial", hint, "ones", "t") == "ones"
+    with pytest.raises(ScenarioError, match="--grid calibration.initial=sometimes: .*wrong type"):
+        build_sweep("thesis/obstacles", ["calibration.initial=known,sometimes"], "1", [])
 
 
 def test_tied_keys_share_one_axis():

@@ -14,14 +14,14 @@ import tomllib
 import types
 import typing
 import unicodedata
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal, get_args, get_origin
 
 import numpy as np
 
-from ..core.registry import DEFAULT_ENGINE, ENGINES
+from ..core.registry import DEFAULT_ENGINE, ENGINES, check_options
 from . import limits as L
 from .goalspec import GoalPhase
 from .parts import (
@@ -68,6 +68,7 @@ __all__ = [
     "apply_overrides",
     "key_type",
     "load",
+    "load_command_line",
     "loads",
     "scenario_table",
     "takes_words",
@@ -611,6 +612,22 @@ def load(source: str | Path, overrides: Overrides = ()) -> Scenario:
 
     text, origin = read_scenario_text(source)
     return loads(text, origin, overrides)
+
+
+def load_command_line(source: str | Path, sets: Sequence[str] | None = None,
+                      seed: int | None = None, steps: int | None = None,
+                      given: Iterable[str] = ()) -> Scenario:
+    """:func:`load` as a command's options ask: ``--set`` overrides, then ``--seed`` and
+    ``--steps`` (after them, so they win over a ``--set`` of the same key); then each
+    option in ``given`` (``"--steps"``, ``"view"``, ...) that does not apply to the
+    scenario's engine is a one-line ``ScenarioError`` (:func:`core.registry.check_options`).
+    """
+    overrides = list(sets or ())
+    overrides += [f"{key}={value}" for key, value in (("seed", seed), ("steps", steps))
+                  if value is not None]
+    scenario = load(source, tuple(overrides))
+    check_options(scenario.engine, given)
+    return scenario
 
 
 def _table_value(value: Any, json_safe: bool) -> Any:

@@ -185,17 +185,13 @@ def show(run: Run, *, size: tuple[int, int] = (640, 640), trails: Sequence[int] 
 
 
 def cmd_view(args: argparse.Namespace) -> int:
-    from ..config.scenario import load
+    from ..config.scenario import load_command_line
     from ..runtime.loop import Run
     from .commands import RenderOptions
 
-    overrides = list(args.set or ())
-    overrides += [f"{key}={value}" for key, value in (("seed", args.seed), ("steps", args.steps))
-                  if value is not None]
-    scenario = load(args.scenario, tuple(overrides))
     given = ["view"] + (["--steps"] if args.steps is not None else [])
     given += [f"--{name}" for name in ("trails", "glyph") if getattr(args, name)]
-    registry.check_options(scenario.engine, given)
+    scenario = load_command_line(args.scenario, args.set, args.seed, args.steps, given)
     if registry.engine(scenario.engine).kind != "commands":
         raise ScenarioError(f"view: engine {scenario.engine!r} integrates in its own loop; "
                             "there is no run to step through")

@@ -16,7 +16,7 @@ from typing import Any
 
 from ..config.budget import Budget, estimate, format_bytes
 from ..config.limits import MEMORY_LIMIT
-from ..config.scenario import Scenario, load
+from ..config.scenario import Scenario, load_command_line
 from ..config.validation import engine_load
 from ..core import registry
 
@@ -68,11 +68,8 @@ def _lines(scenario: Scenario, budget: Budget) -> list[str]:
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
-    overrides = list(args.set or ())
-    overrides += [f"{key}={value}" for key, value in (("seed", args.seed), ("steps", args.steps))
-                  if value is not None]
-    scenario = load(args.scenario, tuple(overrides))
-    registry.check_options(scenario.engine, ["--steps"] if args.steps is not None else [])
+    scenario = load_command_line(args.scenario, args.set, args.seed, args.steps,
+                                 ["--steps"] if args.steps is not None else [])
     budget = validate(scenario)
     if args.json:
         print(json.dumps(_report(scenario, budget), indent=2, allow_nan=False))

@@ -7,7 +7,7 @@ import math
 import pytest
 
 from assembly_sim.config.bundled import bundled_names
-from assembly_sim.config.scenario import ScenarioError, load, loads
+from assembly_sim.config.scenario import ScenarioError, load, load_command_line, loads
 
 from ..conftest import SCENARIOS
 
@@ -115,3 +115,11 @@ def test_scenarios_are_frozen():
     s = loads(BASE)
     with pytest.raises(AttributeError):
         s.seed = 3  # type: ignore[misc]
+
+
+def test_load_command_line_applies_seed_and_steps_after_set_and_refuses_options():
+    s = load_command_line("thesis/obstacles", ["seed=1", "steps=5", "robots.count=7"], seed=4)
+    assert (s.seed, s.steps, s.robots.count) == (4, 5, 7)  # --seed wins over --set seed
+    assert load_command_line("thesis/obstacles", None, steps=9).steps == 9
+    with pytest.raises(ScenarioError, match="^--steps does not apply to the continuous engine"):
+        load_command_line("thesis/point_to_point", steps=9, given=["--steps"])

@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .core.errors import RunError, ScenarioError
+from .core.registry import HARDWARE_ENGINE
 
 if TYPE_CHECKING:
     from .config.scenario import Scenario
@@ -46,9 +47,9 @@ def _scenario(args: argparse.Namespace) -> Scenario:
     from .config.scenario import load
 
     scenario = load(args.scenario, tuple(args.set or ()))
-    if scenario.engine != "segbot":
+    if scenario.engine != HARDWARE_ENGINE:
         raise ScenarioError(f"{scenario.name}: engine is {scenario.engine!r}; the hw commands "
-                            "drive engine 'segbot' scenarios")
+                            f"drive engine {HARDWARE_ENGINE!r} scenarios")
     return scenario
 
 
@@ -351,7 +352,7 @@ def add_hw_command(sub: Any) -> None:
     modes = hw.add_subparsers(dest="mode", required=True, metavar="MODE")
 
     def scenario_args(p: argparse.ArgumentParser) -> None:
-        p.add_argument("scenario", help="a segbot scenario file, or a bundled name")
+        p.add_argument("scenario", help=f"a {HARDWARE_ENGINE} scenario file, or a bundled name")
         p.add_argument("--set", action="append", metavar="KEY=VALUE",
                        help="override any scenario key, e.g. --set hardware.timing=matlab")
 

@@ -3,6 +3,7 @@ engines a scenario may name, and what loading a scenario or the package imports.
 
 from __future__ import annotations
 
+import ast
 import dataclasses
 import json
 import subprocess
@@ -13,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from assembly_sim import Scenario, ScenarioError, loads
-from assembly_sim.core.registry import ENGINES
+from assembly_sim.core.registry import ENGINES, HARDWARE_ENGINE
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "assembly_sim"
@@ -90,3 +91,33 @@ def test_type_ignores_stay_few():
     count = sum(path.read_text(encoding="utf-8").count("type: ignore")
                 for path in package.rglob("*.py"))
     assert count < 15, f"{count} 'type: ignore' comments in the package"
+
+
+#: Modules that still compare ``.engine`` with an engine's name, each to move to the
+#: registry by whoever owns it (the list may only shrink).
+_ENGINE_NAMED_IN = {"assembly_sim/config/validation.py", "assembly_sim/plan_command.py",
+                    "assembly_sim/kinematic/fast/eligibility.py"}
+
+
+def _engine_name_comparisons(path: Path) -> list[int]:
+    """Lines of ``path`` comparing an ``.engine`` attribute with a registered engine name."""
+    lines = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Compare):
+            sides = [node.left, *node.comparators]
+            if (any(isinstance(s, ast.Attribute) and s.attr == "engine" for s in sides)
+                    and any(isinstance(s, ast.Constant) and s.value in ENGINES for s in sides)):
+                lines.append(node.lineno)
+    return lines
+
+
+def test_engines_are_named_by_the_registry_not_compared_with_literals():
+    """Which engine a command or check is for comes from ``core.registry``
+    (``hw_command`` reads ``HARDWARE_ENGINE``), so an engine's name is spelled once."""
+    found = {}
+    for path in PACKAGE.rglob("*.py"):
+        rel = path.relative_to(ROOT).as_posix()
+        if rel != "assembly_sim/core/registry.py" and (lines := _engine_name_comparisons(path)):
+            found[rel] = lines
+    assert set(found) <= _ENGINE_NAMED_IN, found
+    assert ENGINES[HARDWARE_ENGINE].entry.startswith("assembly_sim.hardware.")

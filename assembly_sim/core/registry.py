@@ -18,8 +18,8 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-__all__ = ["DEFAULT_ENGINE", "ENGINES", "FEATURES", "EngineSpec", "FastPath", "check_options",
-           "engine", "fast_blocker", "fast_path", "resolve"]
+__all__ = ["DEFAULT_ENGINE", "ENGINES", "FEATURES", "HARDWARE_ENGINE", "EngineSpec", "FastPath",
+           "check_options", "engine", "fast_blocker", "fast_path", "resolve"]
 
 #: Every scenario feature an engine may or may not support (see ``config.validation``).
 FEATURES = (
@@ -150,6 +150,8 @@ ENGINES: dict[str, EngineSpec] = {
 }
 
 DEFAULT_ENGINE = "discrete"
+#: The engine the ``hw`` commands drive (``assembly_sim.hw_command``): the Segbot fleet.
+HARDWARE_ENGINE = "segbot"
 
 
 def engine(name: str) -> EngineSpec:

@@ -17,7 +17,7 @@ import unicodedata
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal, get_args, get_origin
+from typing import TYPE_CHECKING, Any, Literal, get_args, get_origin
 
 import numpy as np
 
@@ -44,6 +44,9 @@ from .schema import (
 )
 from .validation import check_scenario
 
+if TYPE_CHECKING:
+    import argparse
+
 __all__ = [
     "Avoidance",
     "Calibration",
@@ -64,6 +67,7 @@ __all__ = [
     "THESIS_BOX",
     "THESIS_PARTS",
     "Target",
+    "add_scenario_arguments",
     "apply_override",
     "apply_overrides",
     "key_type",
@@ -612,6 +616,18 @@ def load(source: str | Path, overrides: Overrides = ()) -> Scenario:
 
     text, origin = read_scenario_text(source)
     return loads(text, origin, overrides)
+
+
+def add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add a command's ``SCENARIO``, ``--seed``, ``--steps`` and ``--set``, the options
+    :func:`load_command_line` reads."""
+    parser.add_argument("scenario",
+                        help="scenario file, or a bundled name (see `assembly-sim list`)")
+    parser.add_argument("--seed", type=int, help="override the scenario's seed")
+    parser.add_argument("--steps", type=int, help="override the number of control steps")
+    parser.add_argument("--set", action="append", metavar="KEY=VALUE",
+                        help="override any scenario key by its dotted name, e.g. --set "
+                             "robots.count=60")
 
 
 def load_command_line(source: str | Path, sets: Sequence[str] | None = None,

@@ -207,13 +207,11 @@ def cmd_view(args: argparse.Namespace) -> int:
 
 def add_view_command(sub: Any) -> None:
     """Add ``view`` to the CLI's subparsers."""
+    from ..config.scenario import add_scenario_arguments
+
     p = sub.add_parser("view", help="watch a run as it is computed (a matplotlib window; "
                                     "space pause, n step, +/- speed)")
-    p.add_argument("scenario", help="scenario file, or a bundled name (see `assembly-sim list`)")
-    p.add_argument("--seed", type=int, help="override the scenario's seed")
-    p.add_argument("--steps", type=int, help="override the number of control steps")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE",
-                   help="override any scenario key by its dotted name")
+    add_scenario_arguments(p)
     p.add_argument("--speed", type=int, metavar="K",
                    help="control steps per frame at the start (default: the run in ~20 s)")
     p.add_argument("--fps", help="frames per second the window aims for (30)")

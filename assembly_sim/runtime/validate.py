@@ -16,7 +16,7 @@ from typing import Any
 
 from ..config.budget import Budget, estimate, format_bytes
 from ..config.limits import MEMORY_LIMIT
-from ..config.scenario import Scenario, load_command_line
+from ..config.scenario import Scenario, add_scenario_arguments, load_command_line
 from ..config.validation import engine_load
 from ..core import registry
 
@@ -82,11 +82,6 @@ def add_validate_command(sub: Any) -> None:
     """Register ``validate`` on the CLI's subparsers."""
     p = sub.add_parser("validate", help="check a scenario without running it; print the "
                        "estimated memory and steps")
-    p.add_argument("scenario", help="scenario file, or a bundled name (see `assembly-sim list`)")
-    p.add_argument("--seed", type=int, help="override the scenario's seed")
-    p.add_argument("--steps", type=int, help="override the number of control steps")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE",
-                   help="override any scenario key by its dotted name, e.g. --set "
-                        "robots.count=60")
+    add_scenario_arguments(p)
     p.add_argument("--json", action="store_true", help="print the estimate as JSON")
     p.set_defaults(func=cmd_validate)

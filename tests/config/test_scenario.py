@@ -2,12 +2,19 @@
 
 from __future__ import annotations
 
+import argparse
 import math
 
 import pytest
 
 from assembly_sim.config.bundled import bundled_names
-from assembly_sim.config.scenario import ScenarioError, load, load_command_line, loads
+from assembly_sim.config.scenario import (
+    ScenarioError,
+    add_scenario_arguments,
+    load,
+    load_command_line,
+    loads,
+)
 
 from ..conftest import SCENARIOS
 
@@ -118,7 +125,11 @@ def test_scenarios_are_frozen():
 
 
 def test_load_command_line_applies_seed_and_steps_after_set_and_refuses_options():
-    s = load_command_line("thesis/obstacles", ["seed=1", "steps=5", "robots.count=7"], seed=4)
+    parser = argparse.ArgumentParser()
+    add_scenario_arguments(parser)
+    args = parser.parse_args(["thesis/obstacles", "--set", "seed=1", "--seed", "4",
+                              "--set", "steps=5", "--set", "robots.count=7"])
+    s = load_command_line(args.scenario, args.set, args.seed, args.steps)
     assert (s.seed, s.steps, s.robots.count) == (4, 5, 7)  # --seed wins over --set seed
     assert load_command_line("thesis/obstacles", None, steps=9).steps == 9
     with pytest.raises(ScenarioError, match="^--steps does not apply to the continuous engine"):

@@ -40,7 +40,7 @@ from .core.results import Result
 __all__ = [
     "COMPRESS_MAX_BYTES", "MAX_HISTORY_BYTES", "MAX_JSON_BYTES", "Outputs", "atomic_path",
     "check_out_dir", "check_target", "dumps_strict", "prepare_out_dir", "read_history",
-    "read_json_file", "read_summary", "shareable", "write_result",
+    "read_json_file", "read_summary", "shareable", "write_npz_stored", "write_result",
 ]
 
 #: Largest ``summary.json`` (or other JSON input) read [bytes].
@@ -386,6 +386,47 @@ def dumps_strict(data: Any, what: str, **kwargs: Any) -> str:
                        "(nothing was written)") from None
 
 
+def _contiguous_pieces(a: np.ndarray) -> list[np.ndarray] | None:
+    """``a``'s data in C order as C-contiguous pieces that are views (no copy), or None.
+
+    A C-contiguous array is one piece; a 2-D array with contiguous rows (the fast path's
+    fixed goals are one row broadcast over the pose samples) is its rows.
+    """
+    if a.flags.c_contiguous:
+        return [a]
+    if a.ndim == 2 and a.shape[1] > 0 and a[0].flags.c_contiguous:
+        return list(a)
+    return None
+
+
+def write_npz_stored(fh: Any, arrays: Mapping[str, np.ndarray]) -> None:
+    """``np.savez(fh, **arrays)``, the same bytes, without its copies of large arrays.
+
+    ``np.savez`` writes an array into a zip member 16 MiB at a time through
+    ``tobytes`` copies (and a broadcast array by expanding it); this writes each array's
+    own memory (or its contiguous rows), which saves ~0.05 s of a 10^6-robot history.
+    Arrays of other layouts or dtypes (none in a run's history) go through numpy.
+    """
+    with zipfile.ZipFile(fh, mode="w", compression=zipfile.ZIP_STORED,
+                         allowZip64=True) as zf:
+        for key, value in arrays.items():
+            a = np.asanyarray(value)
+            plain = a.dtype.kind in "biufc"  # bools, integers, floats: written raw
+            pieces = _contiguous_pieces(a) if plain else None
+            # always zip64, as numpy does (gh-10776)
+            with zf.open(key + ".npy", "w", force_zip64=True) as member:
+                if pieces is None:
+                    np.lib.format.write_array(member, a, allow_pickle=False)
+                    continue
+                # numpy's default header: version 1.0 whenever it fits (it always does
+                # for the few keys of a plain array's header)
+                np.lib.format.write_array_header_1_0(
+                    member, np.lib.format.header_data_from_array_1_0(a))
+                for piece in pieces:
+                    if piece.size:
+                        member.write(piece.data.cast("B"))
+
+
 def write_result(result: Result, out_dir: str | Path, outputs: Outputs | None = None) -> Path:
     """Write ``summary.json`` and ``history.npz`` into ``out_dir`` (created if needed).
 
@@ -413,7 +454,10 @@ def write_result(result: Result, out_dir: str | Path, outputs: Outputs | None = 
                 # numpy's zip writer cannot be abandoned half-way (a later close raises
                 # ValueError over the interrupt): the signal waits for the write
                 with held_signals():
-                    (np.savez if big else np.savez_compressed)(fh, **arrays)
+                    if big:
+                        write_npz_stored(fh, arrays)
+                    else:
+                        np.savez_compressed(fh, **arrays)
         except OSError as err:
             raise _cannot_write(out / "history.npz", err) from None
         if own:

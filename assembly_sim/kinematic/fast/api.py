@@ -13,6 +13,7 @@ noise-free runs agree to ~1e-15 relative (tests/kinematic/test_fast.py asserts 1
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -61,6 +62,37 @@ def seed_key(seed: int | Sequence[int]) -> np.uint64:
     """
     ss = np.random.SeedSequence(seed, spawn_key=(FAST_STREAM,))
     return ss.generate_state(1, np.uint64)[0]
+
+
+def _skip_blas_probe() -> None:
+    """Let numba import its array maths without probing scipy's BLAS (before a first call).
+
+    The first call of any numba function imports numba's implementation registries, and
+    ``numba.np.arraymath`` then imports ``scipy.linalg`` (0.1-0.15 s and 12 MB here, a
+    tenth of a 10^6-robot run's whole process) only to choose the inner product of
+    ``np.correlate`` / ``np.convolve``. The kernels use neither; ``np.dot`` in numba
+    probes BLAS again itself when it is compiled, so it still finds it. Done once, before
+    numba loads its registries; if numba's internals differ, nothing is changed.
+    """
+    if "numba.np.arraymath" in sys.modules or "scipy.linalg.cython_blas" in sys.modules:
+        return
+    try:
+        import numba.np.linalg as linalg
+
+        probe = linalg.ensure_blas
+
+        def absent() -> None:
+            raise ImportError("BLAS probe skipped by assembly_sim.kinematic.fast")
+
+        linalg.ensure_blas = absent
+        try:
+            import numba.np.arraymath as arraymath
+        finally:
+            linalg.ensure_blas = probe
+        if getattr(arraymath, "ensure_blas", None) is absent:
+            arraymath.ensure_blas = probe
+    except Exception:  # noqa: BLE001, S110 - another numba: its own import, as always
+        pass
 
 
 def _rows(a, n: int, name: str, batch: int) -> np.ndarray:
@@ -121,6 +153,7 @@ def run_steps(
     inplace : advance x, y and theta themselves (C-contiguous float64 arrays), which saves
         their copies (24 MB at 10^6 robots); the result's x, y, theta are then views of them.
     """
+    _skip_blas_probe()
     from .kernel import run_batch, run_one, run_wide
 
     steps = int(steps)

@@ -33,7 +33,10 @@ def ensemble_feedback(
     radial = dx * np.cos(theta) + dy * np.sin(theta)
     if weight is not None:
         radial = radial * weight
-    return radial.mean(axis=-1)
+    # radial.mean(axis=-1) bit for bit (the same sum, divided by the count), without
+    # mean's Python-level bookkeeping: this runs once per command
+    total: np.ndarray = np.add.reduce(radial, axis=-1)
+    return total / radial.shape[-1]
 
 
 def drive_distance(
@@ -51,6 +54,8 @@ def drive_distance(
     """
     u = -np.asarray(feedback, dtype=float)
     low = 0.0 if unidirectional else -saturation
+    if low == -np.inf and saturation == np.inf:
+        return u  # clip to (-inf, inf) changes nothing (NaN stays NaN): skip its cost
     return np.clip(u, low, saturation)
 
 

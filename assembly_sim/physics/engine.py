@@ -20,11 +20,10 @@ and the plant are the same), and the summary gets its ``supervisor`` block (re-p
 from __future__ import annotations
 
 import dataclasses
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..assembly.supervisor import Supervisor
 from ..assembly.targets import Targets
 from ..config.checks import physics_outlines
 from ..config.geometry import check_robot_starts
@@ -37,6 +36,9 @@ from ..goals.fixed import goals_for
 from ..goals.formations import formation_headings, formation_points
 from .plant import PhysicsPlant
 from .world import AssemblyLayout
+
+if TYPE_CHECKING:
+    from ..assembly.supervisor import Supervisor
 
 __all__ = ["build_physics", "physics_params"]
 
@@ -146,6 +148,8 @@ def _supervisor(scenario: Scenario, plant: PhysicsPlant, outlines: list[Any],
     goal = scenario.goal
     if goal.shape != "trajectory" or not any(phase.anchored for phase in goal.phases):
         return None
+    from ..assembly.supervisor import Supervisor  # closed-loop runs only: 10 ms of imports
+
     p = scenario.physics
     return Supervisor(goal.phases, np.array(goal.points, dtype=float),
                       p.goal_steps_per_control_step, plant.part_poses, plant.poses,

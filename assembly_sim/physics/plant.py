@@ -135,16 +135,22 @@ def _solved_floats(speed: list[float], loss: float, rule: str) -> list[float]:
     """:func:`solved_speed` on a short list, bit for bit the same, without numpy's per-call
     cost (IEEE arithmetic and correctly rounded sqrt in the same order give the same bits).
     """
+    sqrt, ceil, copysign = math.sqrt, math.ceil, math.copysign
+    box2d = rule == "box2d"
     out = []
     for v in speed:
         n = abs(v) / loss
-        if rule == "box2d":
-            k = max(float(math.ceil(n)) - 1.0, 0.0)
+        if box2d:
+            k = ceil(n) - 1.0  # as max(ceil(n) - 1, 0); a NaN n raises in ceil
+            if k < 0.0:
+                k = 0.0
             t = k * (n - 0.5 * (k + 1.0))
         else:
             t = 0.5 * n * n
-        m = max(float(math.ceil((math.sqrt(8.0 * t + 1.0) - 1.0) * 0.5)) - 1.0, 0.0)
-        out.append(math.copysign(loss * (t / (m + 1.0) + 0.5 * m), v))
+        m = ceil((sqrt(8.0 * t + 1.0) - 1.0) * 0.5) - 1.0
+        if m < 0.0:
+            m = 0.0
+        out.append(copysign(loss * (t / (m + 1.0) + 0.5 * m), v))
     return out
 
 
@@ -192,7 +198,8 @@ class PhysicsPlant:
         self._pointers = [body._body for body in self.world.robots]
         self._eps = self.eps.tolist()
         self._floats = self.eps.size <= _SCALAR_ROBOTS
-        self._solved: dict[tuple[bool, float], list[float]] = {}
+        #: (turn, nominal impulse) -> (speeds, wait steps), for noise-free runs
+        self._solved: dict[tuple[bool, float], tuple[list[float], int]] = {}
         x_min, y_min, x_max, y_max = self.world.layout.box
         margin = 2 * WALL_RADIUS
         self._bounds = (x_min - margin, y_min - margin, x_max + margin, y_max + margin)
@@ -232,11 +239,34 @@ class PhysicsPlant:
             nominal = translate_impulse(float(distance), p.translate_gain, p.friction, inertia)
         else:
             raise TypeError(f"unknown command {command!r}")
-        loss = p.friction / inertia * p.dt  # speed friction takes off per step
         key = (turn, nominal)
-        if key in self._solved:  # noise free: the same command gives the same speeds
-            values = self._solved[key]
-        elif self._floats:  # a few robots: Python floats, the same bits as the numpy path
+        solved = self._solved.get(key)
+        if solved is not None:  # noise free: the same command gives the same speeds
+            values, steps = solved
+        else:
+            values = self._speeds(nominal, inertia)
+            steps = self.wait_steps(nominal)
+            if p.impulse_noise == 0 and len(self._solved) < _SOLVED_CACHE:
+                self._solved[key] = (values, steps)
+        if turn:
+            spins = world.state()[len(world.parts):, 5].tolist()
+            spin = lib.cpBodySetAngularVelocity
+            for body, w, dw in zip(self._pointers, spins, values, strict=True):
+                spin(body, w + dw)
+        else:
+            push, origin = lib.cpBodyApplyImpulseAtLocalPoint, (0.0, 0.0)  # at the centre
+            for body, dv in zip(self._pointers, values, strict=True):
+                push(body, (dv * inertia, 0.0), origin)
+        world.step(steps)  # forgets the cached state, which the velocities above changed
+        self._poses = None
+        self.commands += 1
+        self._check_inside()
+
+    def _speeds(self, nominal: float, inertia: float) -> list[float]:
+        """Each robot's start speed (linear or angular) for a command of impulse ``nominal``:
+        ``eps_i nominal / inertia`` (times the noise factor), solved for the fixed steps."""
+        p = self.params
+        if self._floats:  # a few robots: Python floats, the same bits as the numpy path
             if p.impulse_noise > 0:
                 assert self.rng is not None
                 noise = p.impulse_noise
@@ -246,27 +276,13 @@ class PhysicsPlant:
             else:
                 values = [e * nominal / inertia for e in self._eps]
             if p.impulse_solve != "none":
-                values = _solved_floats(values, loss, p.impulse_solve)
-        else:
-            speeds = self._robot_impulses(nominal) / inertia
-            if p.impulse_solve != "none":
-                speeds = solved_speed(speeds, loss, p.impulse_solve)
-            values = speeds.tolist()
-        if p.impulse_noise == 0 and len(self._solved) < _SOLVED_CACHE:
-            self._solved[key] = values
-        if turn:
-            spins = world.state()[len(world.parts):, 5].tolist()
-            for body, w, dw in zip(self._pointers, spins, values, strict=True):
-                lib.cpBodySetAngularVelocity(body, w + dw)
-        else:
-            origin = (0.0, 0.0)
-            for body, dv in zip(self._pointers, values, strict=True):
-                lib.cpBodyApplyImpulseAtLocalPoint(body, (dv * inertia, 0.0), origin)
-        world.touched()
-        world.step(self.wait_steps(nominal))
-        self._poses = None
-        self.commands += 1
-        self._check_inside()
+                values = _solved_floats(values, p.friction / inertia * p.dt, p.impulse_solve)
+            return values
+        speeds = self._robot_impulses(nominal) / inertia
+        if p.impulse_solve != "none":
+            speeds = solved_speed(speeds, p.friction / inertia * p.dt, p.impulse_solve)
+        solved: list[float] = speeds.tolist()
+        return solved
 
     # -- helpers --------------------------------------------------------------------------
 

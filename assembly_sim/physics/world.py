@@ -320,8 +320,6 @@ class AssemblyWorld:
         """Part ``[x, y, angle]`` (the pymunk body pose), shape (k, 3) (read-only, a new
         array after every step)."""
         state = self.state()
-        if self._parts is None:
-            parts = state[: len(self.parts), :3].copy()
-            parts.flags.writeable = False
-            self._parts = parts
+        if self._parts is None:  # a view of the read-only state: read-only too
+            self._parts = state[: len(self.parts), :3]
         return self._parts

@@ -254,14 +254,17 @@ class Run:
             raise RuntimeError("call reset() before step()")
         if self.done:
             raise RuntimeError(f"the run is over: all {self.steps} steps have run")
-        policy = policy or setup.policy
+        act = (policy or setup.policy).act
         self.k += 1
         k = self.k
-        goal = self.goals()
+        plant, parts = setup.plant, setup.parts
+        goal = setup.goals.at(k, plant.poses())
+        goal_x, goal_y = goal[..., 0], goal[..., 1]
         translation: Any = 0.0
         for stage in range(MAX_COMMANDS_PER_STEP + 1):
-            obs = self.observe(goal, stage)
-            command = policy.act(obs)
+            x, y, theta = plant.poses()  # what observe() gives, without its lookups
+            command = act(Observation(x, y, theta, goal_x, goal_y, k, stage,
+                                      None if parts is None else parts()))
             if command is None:
                 break
             if stage == MAX_COMMANDS_PER_STEP:

@@ -124,7 +124,7 @@ class PortParams:
 PRESETS: dict[str, PortParams] = {
     "thesis": PortParams(),
     "project": PortParams(
-        friction=50.0, robot_radius=0.6, robot_density=3.0, velocity_iterations=10, wait="abs"
+        friction=50.0, robot_radius=0.6, robot_density=3.0, velocity_iterations=8, wait="abs"
     ),
 }
 

@@ -83,7 +83,8 @@ def test_python_api_matches_a_short_cli_run(tmp_path: Path) -> None:
 @pytest.mark.slow
 def test_twenty_noisy_seeds_all_succeed() -> None:
     """impulse_noise = 0.05 (5 % relative impulse error per robot and command): 20 of 20
-    (issue 10's fidelity rule; corner spreads up to 0.07 of the 0.3 tolerance)."""
+    (issue 10's fidelity rule; corner spreads up to 0.11 of the 0.3 tolerance at the demo's 8
+    solver iterations, 0.07 at 10)."""
     spreads = []
     for seed in range(20):
         noisy = load(SCENARIO, (f"seed={seed}", "physics.impulse_noise=0.05"))

@@ -3,7 +3,7 @@
 Usage::
 
     .venv/bin/python tools/bench_physics_vs_box2d.py [--repeat R] [--bare-steps N]
-        [--set KEY=VALUE ...] [--json]
+        [--set KEY=VALUE ...] [--env-bytecode] [--json]
 
 Everything is timed in this one invocation, best of ``--repeat`` (interleaved, so a noisy
 neighbour hits both sides alike):
@@ -19,6 +19,9 @@ neighbour hits both sides alike):
   with no controller, in this process: the project's ``AssemblyWorld`` and the port's
   world with Box2D sleeping off (the bundled scenario does not sleep) and on (the
   testbed's default). Target: run ratio <= 1.0.
+
+Both processes cache their bytecode in a temporary directory, filled by one untimed run
+of each (``--env-bytecode``: as the environment says; see ``_env``).
 
 Needs the ``Box2D`` package (pybox2d); without it the benchmark prints why and exits 0.
 """
@@ -41,10 +44,25 @@ SCENARIO = ROOT / "scenarios" / "assembly_hexagon.toml"
 PORT = ROOT / "tools" / "box2d_hexagon.py"
 
 
+#: Where both timed processes keep their bytecode (None: as the environment says).
+PYCACHE: list[str] = []
+
+
 def _env() -> dict[str, str]:
-    """The subprocesses import this checkout's assembly_sim, whatever is installed."""
+    """The subprocesses import this checkout's assembly_sim, whatever is installed.
+
+    Both run with bytecode caching into ``PYCACHE`` (a temporary prefix, so the work tree
+    gets no ``__pycache__``), as an installed package has its ``.pyc`` (pip compiles them
+    at install time). Without it an environment with ``PYTHONDONTWRITEBYTECODE`` recompiles
+    every project module whose ``.pyc`` is missing or stale in every timed run (~50 ms of
+    a 0.7 s process, depending on which files changed last), while the port's numpy and
+    Box2D load from their installed caches: a cost of the checkout, not of the code.
+    """
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), env.get("PYTHONPATH")]))
+    if PYCACHE:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        env["PYTHONPYCACHEPREFIX"] = PYCACHE[0]
     return env
 
 
@@ -137,6 +155,9 @@ def bench(repeat: int, bare_steps: int) -> dict[str, Any]:
 
     bare = {"project": float("inf"), "port_nosleep": float("inf"), "port_sleep": float("inf")}
     constants = project_constants()
+    if PYCACHE:  # untimed: fill the bytecode cache of both sides
+        project_run()
+        port_run("thesis")
     for _ in range(repeat):
         keep("project", project_run())
         keep("port_thesis", port_run("thesis"))
@@ -180,6 +201,10 @@ def table(result: dict[str, Any]) -> str:
                  f"{result['ratio_1b_run_per_step']:.2f}x  (must <= 1.0)")
     lines.append(f"    bare step, project / port(sleep off, on):     "
                  f"{result['ratio_bare_vs_nosleep']:.2f}x, {result['ratio_bare_vs_sleep']:.2f}x")
+    if "bytecode_cache" in result:
+        how = ("cached for both (temporary prefix, untimed warm-up)" if result["bytecode_cache"]
+               else "as the environment has it")
+        lines.append(f"    bytecode: {how}")
     return "\n".join(lines)
 
 
@@ -192,6 +217,9 @@ def main(argv: list[str] | None = None) -> int:
                         " (the port follows its friction, radius, density, iterations, rate"
                         " and wait rule)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--env-bytecode", action="store_true",
+                        help="leave bytecode caching as the environment has it (by default both"
+                        " processes cache it in a temporary directory after an untimed run)")
     args = parser.parse_args(argv)
     SETS[:] = args.set
     try:
@@ -199,7 +227,10 @@ def main(argv: list[str] | None = None) -> int:
     except ImportError:
         print("bench_physics_vs_box2d: skipped, the Box2D package (pybox2d) is not installed")
         return 0
-    result = bench(max(1, args.repeat), max(1, args.bare_steps))
+    with tempfile.TemporaryDirectory() as cache:
+        PYCACHE[:] = [] if args.env_bytecode else [cache]
+        result = bench(max(1, args.repeat), max(1, args.bare_steps))
+        result["bytecode_cache"] = not args.env_bytecode
     print(json.dumps(result) if args.json else table(result))
     return 0
 

@@ -38,9 +38,11 @@ def plan_inputs(scenario: Any) -> tuple[list[Any], list[Any], Any]:
 def plan_text(scenario: Any, source: str) -> tuple[str, Any]:
     """The planned scenario as TOML text, and its plan."""
     from .config.scenario import loads, scenario_table
-    from .planning.fragment import anchored_phases, phases_toml, scenario_toml
+    from .planning.fragment import phases_toml, scenario_toml
     from .planning.scenario import SETTLE_STEPS, planned_scenario, scenario_plan
 
+    if scenario.goal.plan == "closed":  # the same plan, written as its open-loop phases
+        scenario = scenario.with_changes({"goal.plan": "auto"})
     outlines, starts, targets = plan_inputs(scenario)
     plan = scenario_plan(scenario, outlines, starts, targets)
     planned = planned_scenario(scenario, outlines, starts, targets, steps="fit")
@@ -53,19 +55,15 @@ def plan_text(scenario: Any, source: str) -> tuple[str, Any]:
         f"# The automatic assembly plan of {source}, written by `assembly-sim plan`:",
         "# the goal phases the planner made for its parts, targets and robots. Run, render",
         "# or edit it like any scenario; it does not plan again. Each phase says what it does",
-        "# (timed, open loop; with goal.plan = \"closed\" anchored to the parts they work on",
-        "# and run by the closed-loop supervisor).",
+        "# (timed, open loop). To run the plan closed loop (checked against the parts and",
+        "# re-planned when one strays), run the source scenario with goal.plan = \"closed\".",
         f"# {len(plan.phases)} phases, {plan.steps} control steps (the run goes on "
         f"{SETTLE_STEPS} more);",
         f"# parts staged in the order {', '.join(map(str, plan.order))}; {teams}.",
     ]
-    if scenario.goal.plan != "closed":
-        goal = phases_toml(plan, per)
-    else:  # anchored to the parts, as the engine runs goal.plan = "closed"
-        titles: list[str] = []
-        phases = anchored_phases(plan, per, titles)
-        goal = phases_toml(plan, per, phases=phases, titles=titles)
-    body = scenario_toml(table, defaults, goal)
+    # the open-loop phases, whichever mode the scenario runs the plan in (closed loop
+    # runs these phases too, checking and re-planning them as it goes)
+    body = scenario_toml(table, defaults, phases_toml(plan, per))
     return "\n".join(header) + "\n" + body, plan
 
 

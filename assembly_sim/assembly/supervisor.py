@@ -59,8 +59,10 @@ import numpy as np
 from ..config.goalspec import GoalPhase, GoalSegment
 from ..config.parts import Supervisor as SupervisorSpec
 from ..core.contracts import EpsilonBelief, Poses
+from ..core.errors import ScenarioError
 from ..goals.tracking import segment_of
 from .anchors import AnchorFrame, detour
+from .checks import CheckedPhase, follows_parts
 from .poses import pose_distance, to_world, wrap
 from .targets import Targets
 
@@ -179,7 +181,7 @@ class _Event:
 
 
 #: events that are re-plans (the others only report)
-REPLANS = ("re-approach", "repeat", "give up", "settle again")
+REPLANS = ("re-approach", "repeat", "give up", "settle again", "re-plan")
 
 
 @dataclass
@@ -233,6 +235,12 @@ class Supervisor:
         self.events: list[_Event] = []
         self.timeline: list[dict[str, Any]] = []
         self.replans = 0
+        #: the plans run (a plan's phases, :class:`checks.CheckedPhase`): the first, then
+        #: one per re-plan through the planner
+        self.plans: list[dict[str, Any]] = []
+        if self.phases and isinstance(self.phases[0], CheckedPhase):
+            self.plans.append({"step": 0, "phases": len(self.phases),
+                               "steps": math.ceil(self.phases[-1].until / self.per)})
         self._phase_at: dict[int, int] = {}
         self._start = np.array(start, dtype=float)
         self._state: _PhaseState | None = None
@@ -281,9 +289,12 @@ class Supervisor:
         if self._state is not None:
             timeline.append({"phase": self._state.index + 1, "began": self._state.began,
                              "ended": None, "how": "running"})
-        return {"replans": self.replans,
-                "events": [e.to_dict() for e in self.events],
-                "phases": timeline}
+        out: dict[str, Any] = {"replans": self.replans,
+                               "events": [e.to_dict() for e in self.events],
+                               "phases": timeline}
+        if self.plans:
+            out["plans"] = list(self.plans)
+        return out
 
     # -- phases -----------------------------------------------------------------------
 
@@ -296,15 +307,19 @@ class Supervisor:
         phase = self.phases[index]
         control_steps = math.ceil(self._duration(index) / self.per)
         state = _PhaseState(index, step, start.copy(), step + control_steps)
-        if phase.anchored:
+        if follows_parts(phase):
             state.teams = self._teams(phase, robots)
         self._state = state
 
     def _finish(self, step: int, how: str, goals: np.ndarray) -> None:
         state = self._state
         assert state is not None
-        self.timeline.append({"phase": state.index + 1, "began": state.began,
-                              "ended": step, "how": how})
+        phase = self.phases[state.index]
+        if not isinstance(phase, CheckedPhase):  # a plan's timed phases run as planned
+            self.timeline.append({"phase": state.index + 1, "began": state.began,
+                                  "ended": step, "how": how})
+        elif phase.expect and phase.replanner is not None and self._replan(step, phase):
+            return
         nxt = state.index + 1
         start = self._end_points(state, goals)
         if nxt >= len(self.phases):
@@ -313,10 +328,31 @@ class Supervisor:
             return
         self._begin(nxt, step, start, self._robots)
 
+    def _replan(self, step: int, phase: CheckedPhase) -> bool:
+        """At a checkpoint: if a part strayed from the plan, plan again from the observed
+        poses and start the new plan now (True)."""
+        assert phase.replanner is not None
+        parts = np.array(self.parts_now(), dtype=float)
+        why = phase.replanner.stray(phase, parts)
+        if why is None:
+            return False
+        try:
+            start, phases = phase.replanner.replan(parts, self._robots)
+        except ScenarioError as exc:  # no plan from here: go on with the old one
+            self._event(step, "re-plan failed", f"{phase.label}: {why}; {exc}")
+            return False
+        steps = math.ceil(phases[-1].until / self.per) if phases else 0
+        self._event(step, "re-plan", f"{phase.label}: {why}; {len(phases)} new phases, "
+                    f"{steps} control steps")
+        self.plans.append({"step": step, "phases": len(phases), "steps": steps})
+        self.phases = tuple(phases)
+        self._begin(0, step, np.asarray(start, dtype=float), self._robots)
+        return True
+
     def _end_points(self, state: _PhaseState, goals: np.ndarray) -> np.ndarray:
         """Where the next phase's path segments start."""
         phase = self.phases[state.index]
-        if phase.anchored:
+        if follows_parts(phase):
             return goals.copy()
         duration = self._duration(state.index)
         s = 1.0 if not self.last_goal else (duration - 1) / duration
@@ -335,12 +371,12 @@ class Supervisor:
         self._last_step = step
         if self._state is None and not self._done:
             self._begin(0, step, self._start, robots)
-        for _ in range(len(self.phases) + 1):  # phases that end at once hand on at once
+        while True:  # phases that end at once hand on at once (each lasts a step or more)
             state = self._state
             if state is None:
                 return self._final.copy()
             phase = self.phases[state.index]
-            if not phase.anchored:
+            if not follows_parts(phase):
                 j = self.per * (step - state.began)
                 duration = self._duration(state.index)
                 if j >= duration:
@@ -352,7 +388,6 @@ class Supervisor:
                 self._finish(step, finished, goals)
                 continue
             return goals
-        raise AssertionError("phases did not hand on")  # pragma: no cover
 
     # -- anchored phases --------------------------------------------------------------
 

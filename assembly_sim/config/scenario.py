@@ -188,8 +188,9 @@ class Formation:
     ``polar`` = each robot's polar angle about ``center`` (Fig. 3.2).
     ``plan = "auto"`` (goal only, physics): the automatic planner (``assembly_sim.planning``)
     writes ``shape``, ``points`` and ``phases`` from the parts' starts and targets, as
-    timed phases; ``"closed"`` (experimental): the same plan with the phases that work on
-    parts anchored to them, run by the closed-loop supervisor.
+    timed phases; ``"closed"``: the same plan run by the closed-loop supervisor, which
+    checks the parts at checkpoints and re-plans through the planner from the observed
+    poses when one strays (``planning.closed``).
     """
 
     shape: Shape = "word"

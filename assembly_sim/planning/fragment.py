@@ -16,11 +16,11 @@ from typing import Any
 
 import numpy as np
 
-from ..config.goalspec import Anchor, ArcSpec, GoalPhase, GoalSegment, Route
+from ..config.goalspec import ArcSpec, GoalPhase, GoalSegment
 from .planner import Plan
 from .timeline import DIGITS, ArcMove, Hold, PathMove
 
-__all__ = ["anchored_phases", "goal_phases", "number", "phases_toml", "scenario_toml",
+__all__ = ["goal_phases", "number", "phases_toml", "scenario_toml",
            "value_text"]
 
 
@@ -58,79 +58,6 @@ def goal_phases(plan: Plan, per: int) -> tuple[GoalPhase, ...]:
                 assert isinstance(move, Hold)
                 segments.append(GoalSegment(hold=True))
         out.append(GoalPhase(until=until, segments=tuple(segments)))
-    return tuple(out)
-
-
-#: Deadline of an anchored phase, in nominal lengths (the phase itself and its hold): the
-#: supervisor ends it as soon as its robots arrive or its parts are through.
-DEADLINE = 1.5
-
-
-def anchored_phases(plan: Plan, per: int, titles: list[str] | None = None
-                    ) -> tuple[GoalPhase, ...]:
-    """The plan's phases for closed-loop execution (``assembly.supervisor``).
-
-    Travel stays as it is (polylines round every part, run for their nominal length);
-    phases that work on parts follow them: coming near, engaging and backing off become
-    approach phases (each robot to its contact point on the part as it is now, ``standoff``
-    out), pushes and turns become push phases (the part pursued along its route, the
-    robots' goals their contacts on it, led ahead: they close in from the standoff), and
-    the settling push a settle phase (the parts into their targets, re-fitted where a
-    group's parts meet); engaging and releasing are left out. Holds after
-    such phases are dropped (those phases end when their robots arrive or their parts are
-    through) and their time added to the phase's deadline, :data:`DEADLINE` times the
-    phase's nominal length. ``titles``, if given, receives one line per phase.
-    """
-    grouped: list[list[Any]] = []  # [phase, total steps]
-    for phase in plan.phases:
-        kind = phase.meta.get("kind", "travel")
-        if kind == "hold" and grouped and grouped[-1][0].meta.get("kind") not in (
-                "travel", "hold"):
-            grouped[-1][1] += phase.steps
-            continue
-        if kind in ("release", "engage"):
-            # the supervisor's pushes close in from the standoff themselves (an approach
-            # to a touching anchor would go round the part for ever)
-            if grouped:
-                grouped[-1][1] += phase.steps
-            continue
-        grouped.append([phase, phase.steps])
-    spec = [(p, steps) for p, steps in grouped]
-    open_loop = goal_phases(plan, per)
-    by_phase = {id(p): g for p, g in zip(plan.phases, open_loop, strict=True)}
-    out = []
-    until = 0
-    n = len(plan.start)
-    for phase, steps in spec:
-        kind = phase.meta.get("kind", "travel")
-        if kind in ("travel", "hold"):
-            until += steps * per
-            out.append(GoalPhase(until=until, segments=by_phase[id(phase)].segments))
-            if titles is not None:
-                titles.append(f"{phase.label}: {steps} control steps")
-            continue
-        deadline = max(1, round(DEADLINE * steps))
-        until += deadline * per
-        if titles is not None:
-            what = {"push": "until through", "settle": "until every target is met"}.get(
-                kind, "until arrived")
-            titles.append(f"{phase.label}: {what}, deadline {deadline} control steps")
-        anchors = phase.meta["anchors"]
-        push = kind in ("push", "settle")
-        standoff = 0.0 if push else float(phase.meta.get("standoff", 0.0))
-        segments = []
-        for i in range(n):
-            if i in anchors:
-                part, point = anchors[i]
-                segments.append(GoalSegment(anchor=Anchor(
-                    part=part, point=(_r(point[0]), _r(point[1])), standoff=_r(standoff),
-                    push=push)))
-            else:
-                segments.append(GoalSegment(hold=True))
-        routes = tuple(Route(part=k, poses=tuple((_r(p[0]), _r(p[1]), _r(p[2])) for p in poses))
-                       for k, poses in sorted(phase.meta.get("routes", {}).items()))
-        out.append(GoalPhase(until=until, segments=tuple(segments), routes=routes,
-                             settle=kind == "settle"))
     return tuple(out)
 
 

@@ -60,7 +60,7 @@ from .shapes import Contact, PartShape
 from .timeline import PlannedPhase, Timeline
 from .timing import Timing
 
-__all__ = ["Part", "Plan", "Problem", "Settings", "plan_assembly"]
+__all__ = ["Part", "Plan", "Problem", "Settings", "plan_assembly", "pose_error"]
 
 
 @dataclass(frozen=True)
@@ -102,6 +102,15 @@ class Settings:
         (:meth:`PartShape.push_on_face`).
     turn_min_deg : smaller turns are left to the settling push.
     hold_taus, settle_taus : holds after a move, after the settling push [time constants].
+    stray_tol, stray_deg : closed loop (:mod:`planning.closed`) re-plans when a part is
+        farther than this from where the plan has it after a turn (position [length], and
+        angle modulo its symmetry [deg]): it is turned again where it is.
+    staged_tol, staged_deg : a part this near its staging pose is staged: a plan leaves it
+        there and only brings its team behind it (a re-plan starts with some parts staged);
+        closed loop re-plans when a part is farther than this from where the plan has it
+        once it is staged (it is brought in again). Staged parts of successful runs at
+        impulse noise 0.2 are up to 1.7 and 7.4 degrees off; a part staged 2.1 off and 12
+        degrees askew jams the square's settling push.
     """
 
     clearance: float = 2.5
@@ -129,6 +138,10 @@ class Settings:
     turn_min_deg: float = 1.0
     hold_taus: float = 3.0
     settle_taus: float = 6.0
+    stray_tol: float = 1.0
+    stray_deg: float = 6.0
+    staged_tol: float = 2.0
+    staged_deg: float = 10.0
 
 
 @dataclass(frozen=True)
@@ -155,6 +168,8 @@ class Problem:
     robot_radius : [length].
     gain : ``physics.translate_gain``.
     settings : clearances and lag budgets.
+    teams : ``teams[k]``: the robots that move part k (None: paired by eps and matched to
+        parts by distance; a re-plan keeps the first plan's teams).
     """
 
     box: Rect
@@ -164,6 +179,7 @@ class Problem:
     robot_radius: float
     gain: float = 0.8
     settings: Settings = field(default_factory=Settings)
+    teams: tuple[tuple[int, ...], ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -178,6 +194,7 @@ class Plan:
     teams : ``teams[k]``: the robots that move part k.
     targets : (k, 3) the target poses used (angles taken modulo symmetry).
     staging : (k, 3) where each part waits before the settling push.
+    staged : the parts that were at their staging poses already (left where they are).
     """
 
     start: np.ndarray
@@ -186,6 +203,7 @@ class Plan:
     teams: tuple[tuple[int, ...], ...]
     targets: np.ndarray
     staging: np.ndarray
+    staged: tuple[int, ...] = ()
 
     @property
     def steps(self) -> int:
@@ -660,7 +678,8 @@ def _teams(problem: Problem) -> list[tuple[int, ...]]:
     return teams
 
 
-def _order(planner: _Planner, staging: np.ndarray, dock: np.ndarray) -> list[int]:
+def _order(planner: _Planner, staging: np.ndarray, dock: np.ndarray,
+           skip: Sequence[int] = ()) -> list[int]:
     """Stage parts so that none is in the way of one that comes later (greedy).
 
     Each part comes in from its start, past a point outside its staging pose, along its
@@ -670,7 +689,7 @@ def _order(planner: _Planner, staging: np.ndarray, dock: np.ndarray) -> list[int
     """
     parts = planner.parts
     s = planner.s
-    left = _moving(parts)
+    left = [j for j in _moving(parts) if j not in skip]
     order: list[int] = []
     ways = {}
     for j in left:
@@ -712,20 +731,26 @@ def plan_assembly(problem: Problem) -> Plan:
     targets = _targets(problem.parts)
     dock = _docking(problem.parts, targets, planner.r, s)
     staging = _staging(problem.parts, targets, dock, problem.box, s, planner.r)
-    teams = _teams(problem)
-    order = _order(planner, staging, dock)
+    teams = list(problem.teams) if problem.teams is not None else _teams(problem)
+    staged = _staged(problem.parts, planner.poses, staging, s)
+    # staged parts stay (obstacles for the others); their teams go behind them first
+    order = staged + _order(planner, staging, dock, skip=staged)
     waiting: dict[int, tuple[list[int], tuple[Contact, ...]]] = {}
     for k in order:
         team = teams[k]
         shape = problem.parts[k].shape
         goal_pivot = shape.pivot_world(staging[k])
-        outside = _turn_place(planner, k, goal_pivot, dock[k])
-        planner.transport(k, team, outside, "to staging")
-        delta = _wrap(float(targets[k, 2] - planner.poses[k, 2]))
-        if abs(math.degrees(delta)) > s.turn_min_deg:
-            planner.turn(k, team, delta)
-        final = np.array([shape.pivot_world(planner.poses[k]), goal_pivot])
-        planner.push_along(k, team, final, "in to staging")
+        if k not in staged:
+            outside = _turn_place(planner, k, goal_pivot, dock[k])
+            here = shape.pivot_world(planner.poses[k])
+            # a part re-planned near its turning place (it turned askew) turns where it is
+            if float(np.hypot(*(outside - here))) > s.stray_tol:
+                planner.transport(k, team, outside, "to staging")
+            delta = _wrap(float(targets[k, 2] - planner.poses[k, 2]))
+            if abs(math.degrees(delta)) > s.turn_min_deg:
+                planner.turn(k, team, delta)
+            final = np.array([shape.pivot_world(planner.poses[k]), goal_pivot])
+            planner.push_along(k, team, final, "in to staging")
         # the team waits behind the staged part, ready for the settling push
         settle = shape.push_contacts(rotate(-dock[k], -planner.poses[k, 2]), planner.r,
                                      count=len(team), reach=s.push_reach)
@@ -735,7 +760,28 @@ def plan_assembly(problem: Problem) -> Plan:
         waiting[k] = (chosen, settle)
     _settle(planner, waiting, targets, dock)
     return Plan(start=planner.tl.start, phases=tuple(planner.tl.phases), order=tuple(order),
-                teams=tuple(teams), targets=targets, staging=staging)
+                teams=tuple(teams), targets=targets, staging=staging, staged=tuple(staged))
+
+
+def pose_error(shape: PartShape, pose: np.ndarray, reference: np.ndarray) -> tuple[float, float]:
+    """How far ``pose`` is from ``reference``: position [length] and angle modulo the
+    part's symmetry [deg]."""
+    period = 2.0 * math.pi / shape.symmetry
+    turn = (float(pose[2]) - float(reference[2]) + 0.5 * period) % period - 0.5 * period
+    return float(np.hypot(*(np.asarray(pose[:2], float) - np.asarray(reference[:2], float)))), \
+        abs(math.degrees(turn))
+
+
+def _staged(parts: Sequence[Part], poses: np.ndarray, staging: np.ndarray, s: Settings
+            ) -> list[int]:
+    """The parts with a target that are at their staging poses already (within
+    ``staged_tol`` and ``staged_deg``), in part order."""
+    out = []
+    for j in _moving(parts):
+        off, turn = pose_error(parts[j].shape, poses[j], staging[j])
+        if off <= s.staged_tol and turn <= s.staged_deg:
+            out.append(j)
+    return out
 
 
 def _turn_place(planner: _Planner, k: int, goal_pivot: np.ndarray, dock: np.ndarray

@@ -18,6 +18,7 @@ over seeds plans once per worker; the same inputs always give the same plan.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -27,7 +28,8 @@ from ..config.goalspec import GoalPhase
 from ..config.scenario import Scenario
 from ..core.errors import ScenarioError
 from ..goals.formations import formation_points
-from .fragment import anchored_phases, goal_phases
+from .closed import PlanReplanner, checked_phases
+from .fragment import goal_phases
 from .geometry import polygon_gap
 from .planner import Part, Plan, Problem, plan_assembly
 from .shapes import PartShape
@@ -163,9 +165,7 @@ def planned_scenario(scenario: Scenario, outlines: Sequence[Any], starts: Sequen
     if steps == "check" and scenario.steps < need:
         raise ScenarioError(f'steps = {scenario.steps} is shorter than the plan of goal.plan = '
                             f'"auto" ({plan.steps} control steps): set steps >= {need}')
-    closed = scenario.goal.plan == "closed"
-    phases: tuple[GoalPhase, ...] = anchored_phases(plan, per) if closed else \
-        goal_phases(plan, per)
+    phases = goal_phases(plan, per)
     changes: dict[str, Any] = {
         "goal.shape": "trajectory",
         "goal.points": [list(p) for p in plan.start.tolist()],
@@ -174,7 +174,15 @@ def planned_scenario(scenario: Scenario, outlines: Sequence[Any], starts: Sequen
     }
     if steps == "fit":
         changes["steps"] = max(scenario.steps, need)
-    return scenario.with_changes(changes)
+    out = scenario.with_changes(changes)
+    if scenario.goal.plan != "closed":
+        return out
+    # closed loop: the same phases, checked against the plan and re-planned by the
+    # supervisor (planning.closed); they are objects, not scenario text, so they are put
+    # in after the scenario's checks, which they passed as the open-loop phases
+    problem = plan_problem(scenario, outlines, starts, targets)
+    checked = checked_phases(plan, per, PlanReplanner(problem, plan, per))
+    return dataclasses.replace(out, goal=dataclasses.replace(out.goal, phases=checked))
 
 
 def _phase_table(phase: GoalPhase) -> dict[str, Any]:

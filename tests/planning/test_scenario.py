@@ -57,6 +57,8 @@ def test_a_planned_run_is_the_run_of_its_written_plan(tmp_path: Path, mode: str)
     assert auto.summary["assembly"]["success"]  # the part reaches its target
     row = auto.summary["assembly"]["parts"][0]
     assert row["position_error"] < 0.5 and row["angle_error_deg"] < 3.0
+    if mode == "closed":  # the plan as planned: checked, and no part strayed
+        assert auto.summary["supervisor"]["replans"] == 0
 
 
 def test_plan_files_are_the_same_bytes(tmp_path: Path):
@@ -117,28 +119,3 @@ def test_groups_are_parts_whose_targets_touch():
     targets = [np.array([0.0, 0.0, 0.0]), np.array([2.0, 0.0, 0.0]), None,
                np.array([9.0, 0.0, 0.0]), np.array([4.2, 0.0, 0.0])]
     assert planned.groups_of([square] * 5, targets) == [0, 0, 1, 2, 0]
-
-
-def test_closed_loop_phases_follow_the_parts():
-    """goal.plan = "closed" runs the plan closed-loop: travel as polylines, pushes and
-    turns as anchored pushes along the planned routes, the end a settle phase."""
-    from assembly_sim.plan_command import plan_inputs
-    from assembly_sim.planning.fragment import anchored_phases
-
-    scenario = loads(one().replace('plan = "auto"', 'plan = "closed"'))
-    plan = planned.scenario_plan(scenario, *plan_inputs(scenario))
-    phases = anchored_phases(plan, scenario.physics.goal_steps_per_control_step)
-    kinds = [p.meta["kind"] for p in plan.phases]
-    assert "engage" in kinds and kinds.count("push") >= 2  # a push and a turn at least
-    pushes = [p for p in phases if p.routes]
-    assert len(pushes) == kinds.count("push")
-    for phase in pushes:  # the two robots of a team push their part along its route
-        anchored = [s.anchor for s in phase.segments if s.anchor is not None]
-        assert len(anchored) == 2 and all(a.push and a.part == 0 for a in anchored)
-    assert phases[-1].settle
-    assert all(p.until > q.until for p, q in zip(phases[1:], phases[:-1], strict=True))
-    assert not any(s.anchor is not None and s.anchor.standoff == 0.0 and not s.anchor.push
-                   for p in phases for s in p.segments)  # no approach to a touching anchor
-    result = a.run(scenario)
-    assert "supervisor" in result.summary  # executed by the closed-loop supervisor
-    assert result.summary["assembly"]["success"]

@@ -1,0 +1,104 @@
+"""A plan run closed loop (``goal.plan = "closed"``): checked at checkpoints, re-planned.
+
+The plan runs as planned: its phases are the open-loop ones (:func:`fragment.goal_phases`),
+timed exactly as ``goal.plan = "auto"`` runs them, handed to the closed-loop
+:class:`assembly.supervisor.Supervisor` as :class:`assembly.checks.CheckedPhase` objects.
+Every phase that ends with a part staged (the hold after its team has walked behind it,
+``wait behind part k``) is a checkpoint: the supervisor compares the observed part poses
+with the plan's (:attr:`timeline.PlannedPhase.parts`, every part, not only the one just
+staged) and, when one is farther than the planner's ``stray_tol`` or turned by more than
+``stray_deg`` (modulo its symmetry), :class:`PlanReplanner` plans again through the same
+planner (:func:`planner.plan_assembly`) from the observed part poses and robot positions,
+with the same targets, teams and eps. Parts within the tolerance of their staging poses
+are left where they are (the planner's *staged* parts); the others are brought in again.
+The new plan's phases are checked the same way.
+
+Re-plans are functions of the observed poses only, so the same seed re-plans at the same
+steps; every one is recorded in the summary's ``supervisor`` block (its step and why).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+
+import numpy as np
+
+from ..assembly.checks import CheckedPhase
+from ..config.goalspec import GoalPhase
+from .fragment import goal_phases
+from .planner import Plan, Problem, plan_assembly, pose_error
+
+__all__ = ["CHECKPOINTS", "PlanReplanner", "checked_phases", "is_checkpoint"]
+
+#: Phases at whose end (their hold) a plan is checked: a part has just been turned in
+#: place, or staged (its team has walked behind it).
+CHECKPOINTS = ("turn part ", "wait behind part ")
+
+
+def is_checkpoint(label: str) -> bool:
+    """Whether the phase labelled ``label`` is a checkpoint: the hold after a part was
+    turned or staged (the part at rest where the plan knows its pose best)."""
+    return label.endswith("(hold)") and label.startswith(CHECKPOINTS)
+
+
+def checked_phases(plan: Plan, per: int, replanner: PlanReplanner
+                   ) -> tuple[CheckedPhase, ...]:
+    """The plan's open-loop goal phases as checked phases: each checkpoint carries the part
+    poses the plan has at its end."""
+    out = []
+    for planned, phase in zip(plan.phases, goal_phases(plan, per), strict=True):
+        expect: tuple[tuple[float, float, float], ...] = ()
+        if is_checkpoint(planned.label):
+            expect = tuple((float(p[0]), float(p[1]), float(p[2])) for p in planned.parts)
+        out.append(CheckedPhase(until=phase.until, segments=phase.segments, expect=expect,
+                                label=planned.label, replanner=replanner))
+    return tuple(out)
+
+
+class PlanReplanner:
+    """Checks observed part poses against a plan and plans again from them.
+
+    Parameters
+    ----------
+    problem : the first plan's problem (box, parts and targets, robots, eps).
+    plan : its plan (its teams are kept).
+    per : goal steps per control step.
+    """
+
+    def __init__(self, problem: Problem, plan: Plan, per: int) -> None:
+        self.problem = dataclasses.replace(problem, teams=plan.teams)
+        self.per = int(per)
+        self.settings = problem.settings
+
+    def stray(self, phase: CheckedPhase, parts: np.ndarray) -> str | None:
+        """The first part off its planned pose at the end of ``phase``, in words (None:
+        none strayed): the part just turned farther than ``stray_tol`` or turned by more
+        than ``stray_deg`` (correcting it there is another turn), any other part by more
+        than ``staged_tol`` / ``staged_deg`` (correcting a staged part means bringing it
+        in again)."""
+        s = self.settings
+        staged = phase.label.startswith(CHECKPOINTS[1])
+        found = re.match(r"\D*(\d+)", phase.label)
+        checked = int(found.group(1)) if found else -1  # the part just turned or staged
+        for j, (part, planned) in enumerate(zip(self.problem.parts, phase.expect,
+                                                strict=True)):
+            # the other parts are staged, or wait where they started
+            strict = j == checked and not staged
+            tol, deg = (s.stray_tol, s.stray_deg) if strict else (s.staged_tol, s.staged_deg)
+            off, turn = pose_error(part.shape, parts[j], np.array(planned))
+            if off > tol or turn > deg:
+                return (f"part {j} is {off:.2f} from its planned pose and {turn:.1f} deg "
+                        f"askew (tolerance {tol:g}, {deg:g} deg)")
+        return None
+
+    def replan(self, parts: np.ndarray, robots: np.ndarray
+               ) -> tuple[np.ndarray, tuple[GoalPhase, ...]]:
+        """A new plan from the observed part poses (k, 3) and robot positions (n, 2)."""
+        poses = np.asarray(parts, dtype=float)
+        problem = dataclasses.replace(
+            self.problem, robots=np.asarray(robots, float)[:, :2].copy(),
+            parts=tuple(dataclasses.replace(part, start=(float(p[0]), float(p[1]), float(p[2])))
+                        for part, p in zip(self.problem.parts, poses, strict=True)))
+        plan = plan_assembly(problem)
+        return plan.start, checked_phases(plan, self.per, self)

@@ -1,0 +1,143 @@
+"""``goal.plan = "closed"``: the plan run as planned, checked at checkpoints, re-planned
+through the planner when a part strays (``planning.closed``, ``assembly.checks``)."""
+
+from __future__ import annotations
+
+import math
+import re
+
+import pytest
+
+import assembly_sim as a
+from assembly_sim.assembly.checks import CheckedPhase
+from assembly_sim.config.scenario import loads
+from assembly_sim.runtime.loop import Run
+
+from .test_scenario import one
+
+
+def closed(steps: int = 6000) -> str:
+    return one(steps).replace('plan = "auto"', 'plan = "closed"')
+
+
+def checkpoints(run: Run) -> list[tuple[int, str]]:
+    """(control step at its end, label) of the first plan's checkpoints."""
+    phases = run.setup.goals.phases
+    per = run.scenario.physics.goal_steps_per_control_step
+    return [(math.ceil(p.until / per), p.label) for p in phases
+            if isinstance(p, CheckedPhase) and p.expect]
+
+
+def displaced_run(label: str, dx: float, dy: float, turn_deg: float) -> Run:
+    """A closed-loop run of the one-diamond plan in which the part is shoved (``dx``,
+    ``dy``, turned by ``turn_deg``) 20 steps before the checkpoint ``label`` ends."""
+    run = Run(loads(closed()))
+    run.reset()
+    end = next(step for step, lab in checkpoints(run) if lab.startswith(label))
+    while run.k < end - 20:
+        run.step()
+    body = run.setup.plant.world.parts[0]
+    body.position = (body.position.x + dx, body.position.y + dy)
+    body.angle += math.radians(turn_deg)
+    body.activate()
+    run.run_to_end()
+    return run
+
+
+def test_without_strays_a_closed_run_is_the_open_loop_run():
+    """No part strays in the one-diamond plan: the supervisor runs the open-loop phases as
+    they are (the same goals, so the same run), checks them, and never re-plans."""
+    auto = a.run(loads(one()))
+    run = Run(loads(closed()))
+    run.run_to_end()
+    result = run.result()
+    report = result.summary["supervisor"]
+    assert report["replans"] == 0 and not report["events"]
+    assert len(report["plans"]) == 1
+    assert len(checkpoints(run)) >= 2  # a turn and a staging at least
+    for key in ("parts_final", "robots_final", "goals_final"):
+        assert result.summary[key] == auto.summary[key]
+    assert result.summary["assembly"]["success"]
+
+
+def test_a_part_shoved_off_its_staging_place_is_re_planned_and_assembled():
+    run = displaced_run("wait behind part 0", 0.0, 3.0, 0.0)
+    summary = run.result().summary
+    events = summary["supervisor"]["events"]
+    assert [e["kind"] for e in events] == ["re-plan"]
+    assert "wait behind part 0" in events[0]["reason"]
+    assert "part 0 is 3." in events[0]["reason"]
+    assert len(summary["supervisor"]["plans"]) == 2
+    assert summary["assembly"]["success"]
+
+
+def test_a_part_turned_after_its_turn_is_turned_again():
+    run = displaced_run("turn part 0", 0.0, 0.0, 25.0)
+    summary = run.result().summary
+    events = summary["supervisor"]["events"]
+    assert [e["kind"] for e in events] == ["re-plan"]
+    askew = float(re.search(r"([0-9.]+) deg askew", events[0]["reason"]).group(1))
+    assert "turn part 0 (hold): part 0" in events[0]["reason"] and 20.0 < askew < 35.0
+    assert summary["assembly"]["success"]
+    # the open loop, shoved alike, does not recover
+    shoved = Run(loads(one()))
+    shoved.reset()
+    end = next(step for step, lab in checkpoints(run) if lab.startswith("turn part 0"))
+    while shoved.k < end - 20:
+        shoved.step()
+    shoved.setup.plant.world.parts[0].angle += math.radians(25.0)
+    shoved.run_to_end()
+    assert not shoved.result().summary["assembly"]["success"]
+
+
+def test_re_plans_are_the_same_for_the_same_run():
+    first = displaced_run("wait behind part 0", 0.0, 3.0, 0.0).result().summary
+    again = displaced_run("wait behind part 0", 0.0, 3.0, 0.0).result().summary
+    assert first["supervisor"] == again["supervisor"]
+    assert first["parts_final"] == again["parts_final"]
+
+
+@pytest.mark.parametrize("value, words", [("open", "goal.plan"), ("yes", "goal.plan")])
+def test_a_bad_plan_mode_is_a_one_line_error(tmp_path, capsys, value, words):
+    from assembly_sim.cli import main
+
+    src = tmp_path / "s.toml"
+    src.write_text(one().replace('plan = "auto"', f'plan = "{value}"'))
+    assert main(["run", str(src), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and words in err[0] and "closed" in err[0]
+
+
+def test_the_planner_leaves_a_staged_part_and_keeps_given_teams():
+    import dataclasses
+
+    from assembly_sim.plan_command import plan_inputs
+    from assembly_sim.planning import scenario as planned
+    from assembly_sim.planning.planner import plan_assembly
+
+    scenario = loads(one())
+    problem = planned.plan_problem(scenario, *plan_inputs(scenario))
+    plan = plan_assembly(problem)
+    assert plan.staged == ()
+    staged = dataclasses.replace(problem.parts[0], start=tuple(plan.staging[0].tolist()))
+    swapped = tuple(reversed(plan.teams[0]))
+    again = plan_assembly(dataclasses.replace(problem, parts=(staged,), teams=(swapped,)))
+    assert again.staged == (0,) and again.teams == (swapped,)
+    labels = [p.label for p in again.phases]
+    assert not any(label.startswith(("push part 0", "turn part 0")) for label in labels)
+    assert any(label.startswith("wait behind part 0") for label in labels)
+    assert again.steps < plan.steps / 2
+
+
+@pytest.mark.slow
+def test_the_square_that_jams_open_loop_is_re_planned_and_assembles():
+    """Seed 26 at impulse noise 0.2: open loop a triangle is turned about 15 degrees short
+    and jams the settling push; closed loop turns it again at its checkpoint."""
+    changes = {"seed": 26, "physics.impulse_noise": 0.2, "steps": 32000}
+    open_loop = a.run(a.load("planned/square", changes))
+    assert not open_loop.summary["assembly"]["success"]
+    result = a.run(a.load("planned/square", changes | {"goal.plan": "closed"}))
+    report = result.summary["supervisor"]
+    assert report["replans"] >= 1
+    assert "turn part 1" in report["events"][0]["reason"]
+    assert result.summary["assembly"]["success"]

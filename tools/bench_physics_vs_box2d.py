@@ -118,8 +118,9 @@ def port_run(preset: str, extra: list[str] | None = None) -> dict[str, Any]:
             "assembled": (result["assembly"] or {}).get("success")}
 
 
-def bare_project(n_steps: int) -> float:
-    """Seconds for ``n_steps`` of the project's world with no controller."""
+def bare_project(n_steps: int, joints: bool = True) -> float:
+    """Seconds for ``n_steps`` of the project's world with no controller (``joints=False``:
+    without its friction joints, to show what they cost)."""
     scenario = _scenario()  # puts this checkout on sys.path first
     from assembly_sim.physics.engine import physics_params
     from assembly_sim.physics.world import AssemblyLayout, AssemblyWorld
@@ -127,9 +128,34 @@ def bare_project(n_steps: int) -> float:
     p = scenario.physics
     layout = AssemblyLayout(box=tuple(p.box), part_starts=tuple(map(tuple, p.parts)))
     world = AssemblyWorld(physics_params(scenario), layout)
+    if not joints:
+        world.space.remove(*world.space.constraints)
     began = time.perf_counter()
     world.step(n_steps)
     return time.perf_counter() - began
+
+
+def split_run() -> dict[str, float]:
+    """The bundled run in this process: its control loop's time and the part of it inside
+    chipmunk's step (``AssemblyWorld.step_seconds``); the rest is this package's Python."""
+    scenario = _scenario()
+    from assembly_sim.runtime.loop import Run
+
+    with Run(scenario) as loop:
+        loop.reset()
+        began = time.perf_counter()
+        loop.run_to_end()
+        run_s = time.perf_counter() - began
+        world = loop.setup.plant.world
+        commands = loop.setup.plant.commands
+    return {"run_s": run_s, "step_s": world.step_seconds, "outside_s": run_s - world.step_seconds,
+            "outside_us_per_command": 1e6 * (run_s - world.step_seconds) / commands}
+
+
+def startup_floor() -> float:
+    """Seconds of a process that only starts Python and imports numpy and pymunk."""
+    wall, _ = _timed([sys.executable, "-c", "import numpy, numpy.random, pymunk"])
+    return wall
 
 
 def bare_port(n_steps: int, sleep: bool) -> float:
@@ -153,7 +179,10 @@ def bench(repeat: int, bare_steps: int) -> dict[str, Any]:
         if key not in best or row["process_s"] < best[key]["process_s"]:
             best[key] = row
 
-    bare = {"project": float("inf"), "port_nosleep": float("inf"), "port_sleep": float("inf")}
+    bare = {"project": float("inf"), "project_no_joints": float("inf"),
+            "port_nosleep": float("inf"), "port_sleep": float("inf")}
+    split: dict[str, float] = {}
+    startup = float("inf")
     constants = project_constants()
     if PYCACHE:  # untimed: fill the bytecode cache of both sides
         project_run()
@@ -163,6 +192,12 @@ def bench(repeat: int, bare_steps: int) -> dict[str, Any]:
         keep("port_thesis", port_run("thesis"))
         keep("port_project", port_run("project", constants))
         bare["project"] = min(bare["project"], bare_project(bare_steps))
+        bare["project_no_joints"] = min(bare["project_no_joints"],
+                                        bare_project(bare_steps, joints=False))
+        row = split_run()
+        if not split or row["run_s"] < split["run_s"]:
+            split = row
+        startup = min(startup, startup_floor())
         bare["port_nosleep"] = min(bare["port_nosleep"], bare_port(bare_steps, False))
         bare["port_sleep"] = min(bare["port_sleep"], bare_port(bare_steps, True))
     for row in best.values():
@@ -177,6 +212,11 @@ def bench(repeat: int, bare_steps: int) -> dict[str, Any]:
         "ratio_1b_run_per_step": proj["us_per_step"] / pp["us_per_step"],
         "ratio_bare_vs_nosleep": us["project"] / us["port_nosleep"],
         "ratio_bare_vs_sleep": us["project"] / us["port_sleep"],
+        "split": split,
+        "startup_s": startup,
+        # the lowest 1a chipmunk allows here: Python, numpy and pymunk started, the
+        # hexagon's steps taken, and nothing else (no control, no scenario, no output)
+        "floor_1a": (startup + split["step_s"]) / thesis["process_s"],
     }
 
 
@@ -195,6 +235,13 @@ def table(result: dict[str, Any]) -> str:
     lines.append(f"bare world, {result['bare_steps']} steps, no controller (us/step): project "
                  f"{bare['project']:.2f}, port sleep off {bare['port_nosleep']:.2f}, "
                  f"port sleep on {bare['port_sleep']:.2f}")
+    split = result["split"]
+    lines.append(f"project run in this process: {split['run_s']:.3f} s, of it in cpSpaceStep "
+                 f"{split['step_s']:.3f} s, Python outside it {split['outside_s']:.3f} s "
+                 f"({split['outside_us_per_command']:.1f} us per command); bare world without "
+                 f"its friction joints {bare['project_no_joints']:.2f} us/step")
+    lines.append(f"floor: python + numpy + pymunk started {result['startup_s']:.3f} s; with the "
+                 f"run's cpSpaceStep time {result['floor_1a']:.2f}x the port(thesis) process")
     lines.append(f"1a  whole process, project / port(thesis):        "
                  f"{result['ratio_1a_process']:.2f}x  (must <= 1.0, aim <= 0.5)")
     lines.append(f"1b  run time per step, project / port(project):   "

@@ -207,23 +207,39 @@ def measure_sweeps() -> dict[str, Any]:
     return {"hexagon_noise": levels}
 
 
-def measure_planned() -> dict[str, Any]:
-    """The planner's bundled scenarios: success over 30 seeds at impulse noise 0.1 and 0.2."""
+def measure_planned(mode: str = "auto") -> dict[str, Any]:
+    """The planner's bundled scenarios: success over 30 seeds at impulse noise 0.1 and 0.2,
+    with ``goal.plan = mode``; closed loop also the mean and most re-plans per run."""
     out: dict[str, Any] = {}
     for name in ("hexagon", "hexagon_moved", "two_hexagons", "square"):
         with tempfile.TemporaryDirectory() as tmp:
             subprocess.run([sys.executable, "-m", "assembly_sim", "sweep", f"planned/{name}",
+                            "--set", f"goal.plan={mode}",
                             "--grid", "physics.impulse_noise=0.1,0.2", "--seeds", "30",
                             "--workers", "2", "--out", f"{tmp}/s", "--quiet"], check=True)
             data = json.loads((Path(tmp) / "s" / "sweep.json").read_text())
+            rows = [json.loads(f.read_text()) for f in sorted((Path(tmp) / "s" / "rows").glob(
+                "*.json"))]
         levels = {}
         for point in data["points"]:
             noise = point["point"]["physics.impulse_noise"]
             rate = point["metrics"]["assembly.success"]
-            levels["noise_" + f"{noise:g}".replace(".", "_")] = {
-                "runs": point["runs"], "successes": rate["successes"], "rate": rate["rate"]}
+            failed = sorted(r["seed"] for r in rows if r["point"] == point["point"]
+                            and not r["metrics"].get("assembly.success"))
+            level = {"runs": point["runs"], "successes": rate["successes"], "rate": rate["rate"],
+                     "failed_seeds": ", ".join(map(str, failed)) or "none"}
+            replans = point["metrics"].get("supervisor.replans")
+            if replans is not None:
+                level["replans_mean"] = replans["mean"]
+                level["replans_max"] = replans["max"]
+            levels["noise_" + f"{noise:g}".replace(".", "_")] = level
         out[name] = levels
     return out
+
+
+def measure_planned_closed() -> dict[str, Any]:
+    """The same, run closed loop (``goal.plan = "closed"``: checked and re-planned)."""
+    return measure_planned("closed")
 
 
 def measure_robustness() -> dict[str, Any]:
@@ -243,6 +259,7 @@ SECTIONS: dict[str, Callable[[], dict[str, Any]]] = {
     "sweeps": measure_sweeps,
     "robustness": measure_robustness,
     "planned": measure_planned,
+    "planned_closed": measure_planned_closed,
 }
 
 

@@ -331,6 +331,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         if line is not None:
             print(f"assembly-sim: {line}", file=sys.stderr)
         return code
+    finally:
+        if argv is None:  # the program itself, about to exit (not a caller's process)
+            _skip_final_collections()
+
+
+def _skip_final_collections() -> None:
+    """Leave every object to the interpreter's exit without its garbage-collector passes.
+
+    At exit Python collects every tracked object; after a kinematic fast-path run that
+    is numba's and LLVM's object graph, ~0.1-0.2 s of a 1-2 s process. Frozen objects are
+    skipped. Files are closed and outputs committed before this; atexit handlers still
+    run; only cyclic garbage's ``__del__`` is not called at exit (Python never promises it).
+    """
+    import gc
+
+    gc.freeze()
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -133,7 +133,7 @@ def test_the_planner_leaves_a_staged_part_and_keeps_given_teams():
 def test_the_square_that_jams_open_loop_is_re_planned_and_assembles():
     """Seed 26 at impulse noise 0.2: open loop a triangle is turned about 15 degrees short
     and jams the settling push; closed loop turns it again at its checkpoint."""
-    changes = {"seed": 26, "physics.impulse_noise": 0.2, "steps": 32000}
+    changes = {"seed": 26, "physics.impulse_noise": 0.2}
     open_loop = a.run(a.load("planned/square", changes))
     assert not open_loop.summary["assembly"]["success"]
     result = a.run(a.load("planned/square", changes | {"goal.plan": "closed"}))

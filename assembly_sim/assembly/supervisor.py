@@ -37,7 +37,13 @@ Re-plans, each recorded with its control step and reason (:meth:`Supervisor.repo
   from the phase's start) with its robots not arrived or its parts not through is
   extended by its own length, at most ``max_repeats`` times (then *give up*: the plan
   moves on);
-- *settle again*: a settled assembly whose targets are no longer met is pushed again.
+- *settle again*: a settled assembly whose targets are no longer met is pushed again;
+- *re-plan*: the phases of an automatic plan run closed loop (``goal.plan = "closed"``)
+  are :class:`checks.CheckedPhase` objects, timed phases run exactly as above; at the end
+  of one that is a checkpoint the part poses are compared with the plan's, and when one
+  strayed the plan's re-planner (the planner, ``planning.closed``) plans again from the
+  observed part and robot poses, and the new plan runs from that step on (``plans`` in
+  the report lists them).
 
 Between re-plans the pushes are held back, not re-planned: a part more than ``sync``
 route legs ahead of the slowest pushed part holds (the plan's choreography, e.g. the

@@ -14,7 +14,9 @@ modules, from the bottom up:
 - :mod:`timing`: how fast an ensemble follows its goals, from the eps;
 - :mod:`timeline`: the phases under construction;
 - :mod:`planner`: the plan (teams, order, approach, turn, push, settle);
-- :mod:`fragment`: the plan as scenario goal phases and as TOML.
+- :mod:`fragment`: the plan as scenario goal phases and as TOML;
+- :mod:`closed`: the plan run closed loop (``goal.plan = "closed"``): checked against the
+  observed part poses at checkpoints, and planned again from them when a part strays.
 
 How the plan respects the ensemble. Every robot receives the same global command scaled
 by its own eps, so the planner never commands a robot: it moves goals, and the ensemble

@@ -29,6 +29,11 @@ The plan, for every group of parts that is assembled together (a hexagon, a squa
 
 Every phase's speed and length come from :mod:`timing`: all robots get one command scaled
 by their own eps, so each follows its goal with a lag set by its eps.
+
+Re-planning (:mod:`closed`) calls the same :func:`plan_assembly` with the observed poses
+as starts and the first plan's teams (:attr:`Problem.teams`): parts already within
+``staged_tol`` of their staging poses are left there (:attr:`Plan.staged`) and only their
+teams come behind them, and a part near the place where it turns is turned where it is.
 """
 
 from __future__ import annotations
@@ -683,7 +688,8 @@ def _order(planner: _Planner, staging: np.ndarray, dock: np.ndarray,
     """Stage parts so that none is in the way of one that comes later (greedy).
 
     Each part comes in from its start, past a point outside its staging pose, along its
-    docking direction. A part is staged early when its staged footprint (grown by the
+    docking direction (parts in ``skip`` are staged already and left out). A part is
+    staged early when its staged footprint (grown by the
     other part's radius and the gap) lies across fewer of the others' ways in; ties go
     to the nearer part.
     """

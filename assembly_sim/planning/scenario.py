@@ -4,7 +4,9 @@
 scenario with the planned goal phases written in (``goal.shape = "trajectory"``, its
 ``points`` the robots' starts, its ``phases`` the plan), so everything downstream (the
 open-loop trajectory, or the supervisor for anchored phases, the renderer's phase label)
-sees an ordinary scenario. :func:`scenario_plan` gives the :class:`planner.Plan` itself.
+sees an ordinary scenario; with ``plan = "closed"`` the same phases are checked phases
+(:mod:`closed`), run by the closed-loop supervisor, which re-plans through the planner.
+:func:`scenario_plan` gives the :class:`planner.Plan` itself.
 
 Inputs come from the scenario (box, robot starts and radius, the eps the controller
 believes, ``physics.translate_gain``) and from the caller, who resolves the parts: their

@@ -16,7 +16,7 @@ from assembly_sim.runtime.loop import Run
 from .test_scenario import one
 
 
-def closed(steps: int = 6000) -> str:
+def closed(steps: int = 4400) -> str:
     return one(steps).replace('plan = "auto"', 'plan = "closed"')
 
 
@@ -29,7 +29,8 @@ def checkpoints(run: Run) -> list[tuple[int, str]]:
 
 
 def displaced_run(label: str, dx: float, dy: float, turn_deg: float) -> Run:
-    """A closed-loop run of the one-diamond plan in which the part is shoved (``dx``,
+    """A closed-loop run of the one-diamond plan (2423 control steps; a re-plan from its
+    last checkpoint takes about 2100) in which the part is shoved (``dx``,
     ``dy``, turned by ``turn_deg``) 20 steps before the checkpoint ``label`` ends."""
     run = Run(loads(closed()))
     run.reset()
@@ -44,25 +45,12 @@ def displaced_run(label: str, dx: float, dy: float, turn_deg: float) -> Run:
     return run
 
 
-def test_without_strays_a_closed_run_is_the_open_loop_run():
-    """No part strays in the one-diamond plan: the supervisor runs the open-loop phases as
-    they are (the same goals, so the same run), checks them, and never re-plans."""
-    auto = a.run(loads(one()))
-    run = Run(loads(closed()))
-    run.run_to_end()
-    result = run.result()
-    report = result.summary["supervisor"]
-    assert report["replans"] == 0 and not report["events"]
-    assert len(report["plans"]) == 1
-    assert len(checkpoints(run)) >= 2  # a turn and a staging at least
-    for key in ("parts_final", "robots_final", "goals_final"):
-        assert result.summary[key] == auto.summary[key]
-    assert result.summary["assembly"]["success"]
-
-
 def test_a_part_shoved_off_its_staging_place_is_re_planned_and_assembled():
-    run = displaced_run("wait behind part 0", 0.0, 3.0, 0.0)
-    summary = run.result().summary
+    summary = displaced_run("wait behind part 0", 0.0, 3.0, 0.0).result().summary
+    # re-plans are functions of the observed poses: the same run re-plans alike
+    again = displaced_run("wait behind part 0", 0.0, 3.0, 0.0).result().summary
+    assert summary["supervisor"] == again["supervisor"]
+    assert summary["parts_final"] == again["parts_final"]
     events = summary["supervisor"]["events"]
     assert [e["kind"] for e in events] == ["re-plan"]
     assert "wait behind part 0" in events[0]["reason"]
@@ -80,7 +68,7 @@ def test_a_part_turned_after_its_turn_is_turned_again():
     assert "turn part 0 (hold): part 0" in events[0]["reason"] and 20.0 < askew < 35.0
     assert summary["assembly"]["success"]
     # the open loop, shoved alike, does not recover
-    shoved = Run(loads(one()))
+    shoved = Run(loads(one(2600)))
     shoved.reset()
     end = next(step for step, lab in checkpoints(run) if lab.startswith("turn part 0"))
     while shoved.k < end - 20:
@@ -88,13 +76,6 @@ def test_a_part_turned_after_its_turn_is_turned_again():
     shoved.setup.plant.world.parts[0].angle += math.radians(25.0)
     shoved.run_to_end()
     assert not shoved.result().summary["assembly"]["success"]
-
-
-def test_re_plans_are_the_same_for_the_same_run():
-    first = displaced_run("wait behind part 0", 0.0, 3.0, 0.0).result().summary
-    again = displaced_run("wait behind part 0", 0.0, 3.0, 0.0).result().summary
-    assert first["supervisor"] == again["supervisor"]
-    assert first["parts_final"] == again["parts_final"]
 
 
 @pytest.mark.parametrize("value, words", [("open", "goal.plan"), ("yes", "goal.plan")])

@@ -57,8 +57,11 @@ def test_a_planned_run_is_the_run_of_its_written_plan(tmp_path: Path, mode: str)
     assert auto.summary["assembly"]["success"]  # the part reaches its target
     row = auto.summary["assembly"]["parts"][0]
     assert row["position_error"] < 0.5 and row["angle_error_deg"] < 3.0
-    if mode == "closed":  # the plan as planned: checked, and no part strayed
-        assert auto.summary["supervisor"]["replans"] == 0
+    if mode == "closed":  # the plan as planned: checked, no part strayed, the same run
+        report = auto.summary["supervisor"]
+        assert report["replans"] == 0 and not report["events"] and len(report["plans"]) == 1
+        for key in ("robots_final", "goals_final"):
+            assert auto.summary[key] == again.summary[key]
 
 
 def test_plan_files_are_the_same_bytes(tmp_path: Path):

@@ -61,3 +61,22 @@ def test_one_translation_never_increases_v(x, y, theta):
 def test_feedback_reduces_over_batch_axis_separately():
     dx = np.array([[1.0, 1.0], [2.0, 4.0]])
     np.testing.assert_allclose(ensemble_feedback(dx, 0 * dx, 0 * dx), [1.0, 3.0])
+
+
+def test_feedback_and_drive_distance_are_bit_for_bit_the_plain_formulas():
+    """The per-command shortcuts (sum / count for the mean, no clip when both bounds are
+    infinite) give exactly the bits of mean() and np.clip, NaN, inf and -0.0 included."""
+    rng = np.random.default_rng(7)
+    for shape in [(1,), (6,), (7,), (8,), (9,), (120,), (4, 6), (3, 2, 17)]:
+        dx, dy, theta = (rng.standard_normal(shape) * 10.0 ** rng.uniform(-6, 6, shape)
+                         for _ in range(3))
+        weight = 1.0 / rng.uniform(0.5, 1.5, shape[-1])
+        plain = ((dx * np.cos(theta) + dy * np.sin(theta)) * weight).mean(axis=-1)
+        got = ensemble_feedback(dx, dy, theta, weight)
+        assert np.shape(got) == np.shape(plain)
+        assert np.asarray(got).tobytes() == np.asarray(plain).tobytes()
+    for value in [1.5, -2.0, 0.0, -0.0, math.inf, -math.inf, math.nan, np.float64(3.25),
+                  np.array([1.0, -0.0, math.nan, -math.inf])]:
+        plain = np.clip(-np.asarray(value, dtype=float), -math.inf, math.inf)
+        got = drive_distance(value)
+        assert type(got) is type(plain) and np.asarray(got).tobytes() == np.asarray(plain).tobytes()

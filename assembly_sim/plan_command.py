@@ -57,8 +57,8 @@ def plan_text(scenario: Any, source: str) -> tuple[str, Any]:
         "# or edit it like any scenario; it does not plan again. Each phase says what it does",
         "# (timed, open loop). To run the plan closed loop (checked against the parts and",
         "# re-planned when one strays), run the source scenario with goal.plan = \"closed\".",
-        f"# {len(plan.phases)} phases, {plan.steps} control steps (the run goes on "
-        f"{SETTLE_STEPS} more);",
+        f"# {len(plan.phases)} phases, {plan.steps} control steps (a run needs "
+        f"{SETTLE_STEPS} more at least);",
         f"# parts staged in the order {', '.join(map(str, plan.order))}; {teams}.",
     ]
     # the open-loop phases, whichever mode the scenario runs the plan in (closed loop

@@ -525,7 +525,8 @@ _SUMMARY_TYPES: dict[str, tuple[type, ...]] = {
     "format": (str,), "scenario": (str,), "engine": (str,), "steps": (int,), "seed": (int,),
     "robots": (int,), "initial_error": (int, float), "final_error": (int, float),
     "wall_seconds": (int, float), "error": (dict,), "world": (dict,), "obstacles": (list,),
-    # a list, or above summary.INLINE_ROBOTS {"in": "history.npz", "keys": [...]}
+    # a list, or above summary.INLINE_ROBOTS {"in": "history.npz", "keys": [...]} (with
+    # "row": -1 for the last pose sample, format run/3)
     "robots_final": (list, dict), "goals_final": (list, dict), "epsilon": (list, dict),
     "parts_final": (list,), "assembly": (dict,),
 }
@@ -560,7 +561,27 @@ def read_summary(run_dir: str | Path) -> dict[str, Any]:
                                 f"{_type_name(types)}")
     if data["steps"] < 0:
         raise ScenarioError(f"{path}: steps = {data['steps']}: expected a whole number >= 0")
+    for key in _POINTER_KEYS:
+        value = data.get(key)
+        if isinstance(value, dict) and not _pointer(value):
+            raise ScenarioError(f"{path}: {key} = {json.dumps(value)[:80]}: expected "
+                                '{"in": "history.npz", "keys": [array names]} and optionally '
+                                '"row": -1')
     return data
+
+
+#: summary keys that above summary.INLINE_ROBOTS name history arrays instead of listing
+_POINTER_KEYS = ("robots_final", "goals_final", "epsilon")
+
+
+def _pointer(value: dict[str, Any]) -> bool:
+    """Whether ``value`` is ``{"in": "history.npz", "keys": [...], "row": -1}`` (no row:
+    (n,) arrays; row -1: the last row of (S, n) arrays, from format run/3 on)."""
+    keys = value.get("keys")
+    return (value.get("in") == "history.npz" and isinstance(keys, list) and bool(keys)
+            and all(isinstance(k, str) for k in keys)
+            and ("row" not in value or (value["row"] == -1
+                                        and not isinstance(value["row"], bool))))
 
 
 # history keys and the axes they share: S pose samples, E error samples, n robots, ...

@@ -20,18 +20,23 @@ from . import registry
 __all__ = ["FORMAT", "Result", "Trace", "per_robot"]
 
 #: The summary's format version; bumped whenever a key changes meaning (see CHANGELOG.md).
-FORMAT = "assembly_sim.run/2"
+FORMAT = "assembly_sim.run/3"
 
 
 def per_robot(summary: Mapping[str, Any], history: Mapping[str, Any], key: str) -> np.ndarray:
     """``robots_final`` / ``goals_final`` / ``epsilon`` as an array, wherever it is stored.
 
-    Above 10^4 robots the summary only names the history arrays that hold it
-    (``{"in": "history.npz", "keys": [...]}``), so that it stays small.
+    Above 10^4 robots the summary only names the history arrays that hold it, so that it
+    stays small: ``{"in": "history.npz", "keys": [...]}`` names (n,) arrays, and with
+    ``"row": -1`` it names rows of (S, n) arrays (the final poses and goals are the last
+    pose sample, which every run records).
     """
     value = summary.get(key, [])
     if isinstance(value, Mapping):
-        return np.stack([np.asarray(history[k], dtype=float) for k in value["keys"]], axis=-1)
+        columns = [np.asarray(history[k], dtype=float) for k in value["keys"]]
+        if "row" in value:
+            columns = [c[int(value["row"])] for c in columns]
+        return np.stack(columns, axis=-1)
     return np.asarray(value, dtype=float)
 
 

@@ -2,8 +2,11 @@
 
 A summary stays small at any n: above :data:`INLINE_ROBOTS` robots the per-robot lists
 (``robots_final``, ``goals_final``, ``epsilon``) are not written into it; the arrays go
-to the history (``history.npz``) and the summary says where, e.g. ``"robots_final":
-{"in": "history.npz", "keys": ["final_x", "final_y", "final_theta"]}``.
+to the history (``history.npz``) and the summary says where. The final poses and goals
+are the history's last pose sample whenever they equal it bit for bit (every run records
+its last step), so they are not stored twice: ``"robots_final": {"in": "history.npz",
+"keys": ["x", "y", "theta"], "row": -1}``; otherwise they are (n,) arrays of their own,
+``{"in": "history.npz", "keys": ["final_x", "final_y", "final_theta"]}``.
 """
 
 from __future__ import annotations
@@ -20,8 +23,8 @@ from ..config.scenario import Scenario, scenario_table
 from ..core.results import FORMAT, Result, Trace
 from ..core.version import __version__
 
-__all__ = ["INLINE_ROBOTS", "PER_ROBOT_KEYS", "finish", "per_robot_arrays", "provenance",
-           "summarize"]
+__all__ = ["INLINE_ROBOTS", "LAST_SAMPLE_KEYS", "PER_ROBOT_KEYS", "finish", "in_last_sample",
+           "per_robot_arrays", "provenance", "summarize"]
 
 #: The most robots whose final poses, goals and eps are listed in the summary itself
 #: (10^4 robots: ~0.8 MB of JSON); above it they are history arrays (``PER_ROBOT_KEYS``).
@@ -42,18 +45,54 @@ def _robots(trace: Trace) -> int:
     return int(np.shape(trace.x)[-1])
 
 
-def per_robot_arrays(trace: Trace) -> dict[str, np.ndarray]:
-    """The history arrays of a large run's final state (empty up to ``INLINE_ROBOTS``)."""
+#: summary key -> the (S, n) history arrays whose last row it may be
+LAST_SAMPLE_KEYS = {"robots_final": ("x", "y", "theta"), "goals_final": ("goal_x", "goal_y")}
+
+
+def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:
+    """Equal values with equal signs (so -0.0 is not 0.0); NaN is never the same."""
+    return (a.shape == b.shape and a.dtype == b.dtype and bool(np.all(a == b))
+            and bool(np.all(np.signbit(a) == np.signbit(b))))
+
+
+def _final_columns(trace: Trace) -> dict[str, tuple[np.ndarray, ...]]:
+    goal = np.asarray(trace.goal)
+    return {"robots_final": (np.asarray(trace.x), np.asarray(trace.y),
+                             np.asarray(trace.theta)),
+            "goals_final": (goal[..., 0], goal[..., 1])}
+
+
+def in_last_sample(trace: Trace) -> set[str]:
+    """The summary keys of ``LAST_SAMPLE_KEYS`` whose final arrays are, bit for bit, the
+    last row of the history's pose samples (then they are not stored again)."""
+    history, found = trace.history, set()
+    for key, columns in _final_columns(trace).items():
+        rows = [np.asarray(history[k])[-1] if k in history and np.ndim(history[k]) == 2
+                and len(history[k]) else None for k in LAST_SAMPLE_KEYS[key]]
+        if all(r is not None and _same_bits(r, c) for r, c in zip(rows, columns,
+                                                                    strict=True)):
+            found.add(key)
+    return found
+
+
+def per_robot_arrays(trace: Trace, shared: set[str] | None = None) -> dict[str, np.ndarray]:
+    """The history arrays of a large run's final state (empty up to ``INLINE_ROBOTS``),
+    without those in ``shared`` (``in_last_sample``; computed if None)."""
     if _robots(trace) <= INLINE_ROBOTS:
         return {}
-    goal = np.asarray(trace.goal)
-    return {"final_x": np.asarray(trace.x), "final_y": np.asarray(trace.y),
-            "final_theta": np.asarray(trace.theta), "final_goal_x": goal[..., 0],
-            "final_goal_y": goal[..., 1], "epsilon": np.asarray(trace.eps)}
+    shared = in_last_sample(trace) if shared is None else shared
+    out = {"epsilon": np.asarray(trace.eps)}
+    for key, columns in _final_columns(trace).items():
+        if key not in shared:
+            out.update(zip(PER_ROBOT_KEYS[key], columns, strict=True))
+    return out
 
 
-def summarize(scenario: Scenario, trace: Trace) -> dict[str, Any]:
-    """The summary of a finished run (without timing, version and provenance)."""
+def summarize(scenario: Scenario, trace: Trace,
+              shared: set[str] | None = None) -> dict[str, Any]:
+    """The summary of a finished run (without timing, version and provenance); above
+    ``INLINE_ROBOTS`` the keys in ``shared`` (``in_last_sample``; computed if None) point
+    at the history's last pose sample."""
     history = trace.history
     error = {
         "step": history["error_step"].tolist(),
@@ -75,8 +114,11 @@ def summarize(scenario: Scenario, trace: Trace) -> dict[str, Any]:
         "error": error,
     }
     if summary["robots"] > INLINE_ROBOTS:  # never made into lists: ~100 bytes per robot
-        summary.update({key: {"in": "history.npz", "keys": list(names)}
-                        for key, names in PER_ROBOT_KEYS.items()})
+        shared = in_last_sample(trace) if shared is None else shared
+        for key, names in PER_ROBOT_KEYS.items():
+            summary[key] = ({"in": "history.npz", "keys": list(LAST_SAMPLE_KEYS[key]),
+                             "row": -1} if key in shared
+                            else {"in": "history.npz", "keys": list(names)})
     else:
         summary["epsilon"] = trace.eps.tolist()
         summary["robots_final"] = _rows(trace.x, trace.y, trace.theta)
@@ -116,8 +158,10 @@ def provenance(scenario: Scenario) -> dict[str, Any]:
 
 def finish(scenario: Scenario, trace: Trace, began: float) -> Result:
     """The :class:`Result` of a trace: summary with timing, version and provenance."""
-    summary = summarize(scenario, trace)
-    history = {**trace.history, **per_robot_arrays(trace)}
+    # above INLINE_ROBOTS: the final state is stored once (as the last pose sample)
+    shared = in_last_sample(trace) if _robots(trace) > INLINE_ROBOTS else set()
+    summary = summarize(scenario, trace, shared)
+    history = {**trace.history, **per_robot_arrays(trace, shared)}
     # Wall time is reported, never used: simulated time is counted in steps.
     summary["wall_seconds"] = round(time.perf_counter() - began, 3)
     summary["version"] = __version__

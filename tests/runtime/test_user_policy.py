@@ -56,7 +56,7 @@ def test_user_policy_runs_with_the_usual_summary_and_history(engine):
     np.testing.assert_allclose(values, [[0.1, 0.1, 0.1, 0.2]] * scenario.steps)
     np.testing.assert_allclose(h["u"], 0.2)
     assert np.isfinite(s["final_error"]) and len(s["robots_final"]) == s["robots"]
-    assert s["format"] == "assembly_sim.run/2"
+    assert s["format"] == "assembly_sim.run/3"
 
 
 def test_robots_really_turned_three_times_per_step():

@@ -32,6 +32,7 @@ import argparse
 import dataclasses
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -66,11 +67,25 @@ def _env() -> dict[str, str]:
     return env
 
 
+#: CPU seconds (user + system) of the last ``_timed`` subprocess.
+LAST_CPU: list[float] = [0.0]
+
+
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def _timed(cmd: list[str]) -> tuple[float, str]:
-    """Wall time [s] of a subprocess and its stdout; raises with its stderr if it fails."""
+    """Wall time [s] of a subprocess and its stdout; raises with its stderr if it fails.
+
+    Its CPU time goes to ``LAST_CPU`` (printed beside the wall times: on a shared machine
+    it moves less with the neighbours' load than the wall time does)."""
+    cpu = _children_cpu()
     began = time.perf_counter()
     done = subprocess.run(cmd, cwd=ROOT, env=_env(), capture_output=True, text=True)
     wall = time.perf_counter() - began
+    LAST_CPU[0] = _children_cpu() - cpu
     if done.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} exited {done.returncode}: {done.stderr.strip()}")
     return wall, done.stdout
@@ -95,7 +110,8 @@ def project_run() -> dict[str, Any]:
         wall, _ = _timed([sys.executable, "-m", "assembly_sim", "run", "assembly_hexagon",
                           "--out", str(out), *sets])
         summary = json.loads((out / "summary.json").read_text())
-    return {"process_s": wall, "run_s": float(summary["wall_seconds"]),
+    return {"process_s": wall, "process_cpu_s": LAST_CPU[0],
+            "run_s": float(summary["wall_seconds"]),
             "physics_steps": int(summary["physics_steps"]),
             "assembled": summary.get("assembly", {}).get("success")}
 
@@ -113,7 +129,7 @@ def port_run(preset: str, extra: list[str] | None = None) -> dict[str, Any]:
     """The port as a whole process; its JSON holds the control loop's own time."""
     wall, out = _timed([sys.executable, str(PORT), "--preset", preset, "--json", *(extra or [])])
     result = json.loads(out)
-    return {"process_s": wall, "run_s": float(result["wall_s"]),
+    return {"process_s": wall, "process_cpu_s": LAST_CPU[0], "run_s": float(result["wall_s"]),
             "physics_steps": int(result["physics_steps"]),
             "assembled": (result["assembly"] or {}).get("success")}
 
@@ -175,7 +191,10 @@ def bench(repeat: int, bare_steps: int) -> dict[str, Any]:
     """Best-of-``repeat`` measurements of every row."""
     best: dict[str, dict[str, Any]] = {}
 
+    cpu: dict[str, float] = {}
+
     def keep(key: str, row: dict[str, Any]) -> None:
+        cpu[key] = min(cpu.get(key, float("inf")), row["process_cpu_s"])
         if key not in best or row["process_s"] < best[key]["process_s"]:
             best[key] = row
 
@@ -200,8 +219,9 @@ def bench(repeat: int, bare_steps: int) -> dict[str, Any]:
         startup = min(startup, startup_floor())
         bare["port_nosleep"] = min(bare["port_nosleep"], bare_port(bare_steps, False))
         bare["port_sleep"] = min(bare["port_sleep"], bare_port(bare_steps, True))
-    for row in best.values():
+    for key, row in best.items():
         row["us_per_step"] = 1e6 * row["run_s"] / row["physics_steps"]
+        row["process_cpu_s"] = cpu[key]  # the least CPU time of the repeats
     us = {key: 1e6 * value / bare_steps for key, value in bare.items()}
     proj, thesis, pp = best["project"], best["port_thesis"], best["port_project"]
     return {
@@ -209,6 +229,7 @@ def bench(repeat: int, bare_steps: int) -> dict[str, Any]:
         "bare_us_per_step": us,
         "bare_steps": bare_steps,
         "ratio_1a_process": proj["process_s"] / thesis["process_s"],
+        "ratio_1a_process_cpu": proj["process_cpu_s"] / thesis["process_cpu_s"],
         "ratio_1b_run_per_step": proj["us_per_step"] / pp["us_per_step"],
         "ratio_bare_vs_nosleep": us["project"] / us["port_nosleep"],
         "ratio_bare_vs_sleep": us["project"] / us["port_sleep"],
@@ -226,11 +247,13 @@ def table(result: dict[str, Any]) -> str:
     names = {"project": "assembly_sim run assembly_hexagon",
              "port_thesis": "box2d port, thesis constants (F 50, r 1, rho 1)",
              "port_project": "box2d port, the scenario's constants"}
-    lines = [f"{'case':<52} {'process s':>9} {'run s':>7} {'steps':>8} {'us/step':>8} assembled"]
+    lines = [f"{'case':<52} {'process s':>9} {'cpu s':>6} {'run s':>7} {'steps':>8} "
+             f"{'us/step':>8} assembled"]
     for key, name in names.items():
         r = runs[key]
-        lines.append(f"{name:<52} {r['process_s']:9.3f} {r['run_s']:7.3f} "
-                     f"{r['physics_steps']:8d} {r['us_per_step']:8.2f} {r['assembled']}")
+        lines.append(f"{name:<52} {r['process_s']:9.3f} {r['process_cpu_s']:6.3f} "
+                     f"{r['run_s']:7.3f} {r['physics_steps']:8d} {r['us_per_step']:8.2f} "
+                     f"{r['assembled']}")
     bare = result["bare_us_per_step"]
     lines.append(f"bare world, {result['bare_steps']} steps, no controller (us/step): project "
                  f"{bare['project']:.2f}, port sleep off {bare['port_nosleep']:.2f}, "
@@ -243,7 +266,8 @@ def table(result: dict[str, Any]) -> str:
     lines.append(f"floor: python + numpy + pymunk started {result['startup_s']:.3f} s; with the "
                  f"run's cpSpaceStep time {result['floor_1a']:.2f}x the port(thesis) process")
     lines.append(f"1a  whole process, project / port(thesis):        "
-                 f"{result['ratio_1a_process']:.2f}x  (must <= 1.0, aim <= 0.5)")
+                 f"{result['ratio_1a_process']:.2f}x  (must <= 1.0, aim <= 0.5); "
+                 f"CPU time {result['ratio_1a_process_cpu']:.2f}x")
     lines.append(f"1b  run time per step, project / port(project):   "
                  f"{result['ratio_1b_run_per_step']:.2f}x  (must <= 1.0)")
     lines.append(f"    bare step, project / port(sleep off, on):     "

@@ -7,6 +7,8 @@ in radians.
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 
 __all__ = ["drive_distance", "ensemble_feedback", "lyapunov", "mean_distance", "mean_squared"]
@@ -33,10 +35,7 @@ def ensemble_feedback(
     radial = dx * np.cos(theta) + dy * np.sin(theta)
     if weight is not None:
         radial = radial * weight
-    # radial.mean(axis=-1) bit for bit (the same sum, divided by the count), without
-    # mean's Python-level bookkeeping: this runs once per command
-    total: np.ndarray = np.add.reduce(radial, axis=-1)
-    return total / radial.shape[-1]
+    return _mean(radial)  # once per command: mean()'s own cost would be most of it
 
 
 def drive_distance(
@@ -52,23 +51,35 @@ def drive_distance(
     >>> float(drive_distance(5.0, unidirectional=True))
     0.0
     """
-    u = -np.asarray(feedback, dtype=float)
+    # a float64 scalar (one ensemble's feedback) is negated as it is: the same bits as
+    # through a 0-d array, without making one
+    u = (cast(np.ndarray, -feedback) if type(feedback) is np.float64
+         else -np.asarray(feedback, dtype=float))
     low = 0.0 if unidirectional else -saturation
     if low == -np.inf and saturation == np.inf:
         return u  # clip to (-inf, inf) changes nothing (NaN stays NaN): skip its cost
     return np.clip(u, low, saturation)
 
 
+def _mean(values: np.ndarray) -> np.ndarray:
+    """``values.mean(axis=-1)`` bit for bit (the same sum, divided by the count) without
+    mean's Python-level bookkeeping, which costs more than the sum for a few robots."""
+    if values.dtype != np.float64:  # mean() accumulates some dtypes in another one
+        return values.mean(axis=-1)
+    total: np.ndarray = np.add.reduce(values, axis=-1)
+    return total / values.shape[-1]
+
+
 def lyapunov(dx: np.ndarray, dy: np.ndarray, eps: np.ndarray) -> np.ndarray:
     """V of eq. 2.11: ``mean_i (dx_i^2 + dy_i^2) / (2 eps_i)``, shape (...)."""
-    return ((dx * dx + dy * dy) / (2.0 * eps)).mean(axis=-1)
+    return _mean((dx * dx + dy * dy) / (2.0 * eps))
 
 
 def mean_distance(dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
     """Mean robot-to-goal distance (the thesis' error measure), shape (...)."""
-    return np.hypot(dx, dy).mean(axis=-1)
+    return _mean(np.hypot(dx, dy))
 
 
 def mean_squared(dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
     """Mean squared robot-to-goal distance (what the MATLAB plots), shape (...)."""
-    return (dx * dx + dy * dy).mean(axis=-1)
+    return _mean(dx * dx + dy * dy)

@@ -77,6 +77,8 @@ def build(scenario: Scenario, rng: np.random.Generator, policy: Policy | None = 
 
 def _number(value: np.ndarray) -> Any:
     """A float for one ensemble; the ``(batch,)`` array for a batch of them."""
+    if type(value) is np.float64:  # one ensemble's error, at every error sample
+        return float(value)
     return float(value) if np.ndim(value) == 0 else np.array(value)
 
 

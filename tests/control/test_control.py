@@ -11,7 +11,13 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from assembly_sim.control.ensemble import EnsemblePolicy, Observation
-from assembly_sim.control.laws import drive_distance, ensemble_feedback, lyapunov
+from assembly_sim.control.laws import (
+    drive_distance,
+    ensemble_feedback,
+    lyapunov,
+    mean_distance,
+    mean_squared,
+)
 from assembly_sim.core.commands import Translate, Turn
 from assembly_sim.kinematic.ensemble import KinematicEnsemble
 
@@ -65,7 +71,8 @@ def test_feedback_reduces_over_batch_axis_separately():
 
 def test_feedback_and_drive_distance_are_bit_for_bit_the_plain_formulas():
     """The per-command shortcuts (sum / count for the mean, no clip when both bounds are
-    infinite) give exactly the bits of mean() and np.clip, NaN, inf and -0.0 included."""
+    infinite, a float64 negated without an array) give exactly the bits of mean() and
+    np.clip, NaN, inf and -0.0 included."""
     rng = np.random.default_rng(7)
     for shape in [(1,), (6,), (7,), (8,), (9,), (120,), (4, 6), (3, 2, 17)]:
         dx, dy, theta = (rng.standard_normal(shape) * 10.0 ** rng.uniform(-6, 6, shape)
@@ -75,6 +82,12 @@ def test_feedback_and_drive_distance_are_bit_for_bit_the_plain_formulas():
         got = ensemble_feedback(dx, dy, theta, weight)
         assert np.shape(got) == np.shape(plain)
         assert np.asarray(got).tobytes() == np.asarray(plain).tobytes()
+        eps = 1.0 / weight
+        for mine, formula in ((mean_distance(dx, dy), np.hypot(dx, dy).mean(axis=-1)),
+                              (mean_squared(dx, dy), (dx * dx + dy * dy).mean(axis=-1)),
+                              (lyapunov(dx, dy, eps),
+                               ((dx * dx + dy * dy) / (2.0 * eps)).mean(axis=-1))):
+            assert np.asarray(mine).tobytes() == np.asarray(formula).tobytes()
     for value in [1.5, -2.0, 0.0, -0.0, math.inf, -math.inf, math.nan, np.float64(3.25),
                   np.array([1.0, -0.0, math.nan, -math.inf])]:
         plain = np.clip(-np.asarray(value, dtype=float), -math.inf, math.inf)

@@ -50,9 +50,11 @@ LAST_SAMPLE_KEYS = {"robots_final": ("x", "y", "theta"), "goals_final": ("goal_x
 
 
 def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:
-    """Equal values with equal signs (so -0.0 is not 0.0); NaN is never the same."""
-    return (a.shape == b.shape and a.dtype == b.dtype and bool(np.all(a == b))
-            and bool(np.all(np.signbit(a) == np.signbit(b))))
+    """Whether two float arrays hold the same bits (so -0.0 is not 0.0), in one pass."""
+    if a.shape != b.shape or a.dtype != b.dtype or a.dtype.kind != "f":
+        return False
+    bits = np.dtype(f"u{a.dtype.itemsize}")
+    return bool(np.array_equal(a.view(bits), b.view(bits)))
 
 
 def _final_columns(trace: Trace) -> dict[str, tuple[np.ndarray, ...]]:

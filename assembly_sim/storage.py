@@ -146,13 +146,15 @@ def _writable_dir(folder: Path, option: str, shown: Path) -> None:
         raise ScenarioError(f"{option} {shown}: cannot create files in {folder} "
                             "(permission denied)")
     # Permission bits do not tell everything (root passes them; /proc, read-only mounts
-    # and full quotas refuse anyway): create and remove an empty folder to be sure.
-    try:
-        probe = tempfile.mkdtemp(prefix=".assembly_sim-probe-", dir=folder)
-    except OSError as err:
-        raise ScenarioError(f"{option} {shown}: cannot create it in {folder} "
-                            f"({err.strerror or err})") from None
-    os.rmdir(probe)
+    # and full quotas refuse anyway): create and remove an empty folder to be sure, with
+    # SIGINT/SIGTERM held so that a signal between the two never leaves the probe behind.
+    with held_signals():
+        try:
+            probe = tempfile.mkdtemp(prefix=".assembly_sim-probe-", dir=folder)
+        except OSError as err:
+            raise ScenarioError(f"{option} {shown}: cannot create it in {folder} "
+                                f"({err.strerror or err})") from None
+        os.rmdir(probe)
 
 
 def check_out_dir(out_dir: str | Path, option: str = "--out") -> Path:

@@ -100,7 +100,11 @@ class EnsemblePolicy:
         return u
 
     def act(self, obs: Observation) -> Command | None:
-        """Stage 0: ``Turn``; stage 1: ``Translate``; then the control step is over."""
+        """Stage 0: ``Turn``; stage 1: ``Translate``; then the control step is over.
+
+        ``runtime.loop.Run`` sends these two commands of this class without calling ``act``
+        (``Run._ensemble_step``): change both together.
+        """
         if obs.stage == 0:
             return Turn(self.turn)
         if obs.stage == 1:

@@ -23,6 +23,7 @@ from typing import Any, Literal
 import numpy as np
 
 from ..config.scenario import Record, Scenario
+from ..control.ensemble import EnsemblePolicy
 from ..control.laws import lyapunov, mean_distance, mean_squared
 from ..core import registry
 from ..core.commands import Command, Translate, Turn
@@ -256,12 +257,25 @@ class Run:
             raise RuntimeError("call reset() before step()")
         if self.done:
             raise RuntimeError(f"the run is over: all {self.steps} steps have run")
-        act = (policy or setup.policy).act
+        chosen = policy or setup.policy
         self.k += 1
         k = self.k
-        plant, parts = setup.plant, setup.parts
-        goal = setup.goals.at(k, plant.poses())
+        goal = setup.goals.at(k, setup.plant.poses())
         goal_x, goal_y = goal[..., 0], goal[..., 1]
+        if type(chosen) is EnsemblePolicy and "act" not in vars(chosen) and not setup.observers:
+            translation = self._ensemble_step(chosen, goal_x, goal_y)
+        else:
+            translation = self._policy_step(chosen, goal_x, goal_y)
+        recorder.end_step(translation)
+        recorder.sample(k, goal)
+        if self.progress is not None:
+            self.progress(k)
+        return _detached(self.observe(goal, 0)) if detach else None
+
+    def _policy_step(self, policy: Policy, goal_x: np.ndarray, goal_y: np.ndarray) -> Any:
+        """Ask ``policy`` for commands until it returns None; the step's summed translation."""
+        setup, k = self._setup(), self.k
+        act, plant, parts = policy.act, setup.plant, setup.parts
         translation: Any = 0.0
         for stage in range(MAX_COMMANDS_PER_STEP + 1):
             x, y, theta = plant.poses()  # what observe() gives, without its lookups
@@ -275,11 +289,32 @@ class Run:
             self.execute(command)
             if isinstance(command, Translate):
                 translation = translation + command.distance
-        recorder.end_step(translation)
-        recorder.sample(k, goal)
-        if self.progress is not None:
-            self.progress(k)
-        return _detached(self.observe(goal, 0)) if detach else None
+        return translation
+
+    def _ensemble_step(self, policy: EnsemblePolicy, goal_x: np.ndarray,
+                       goal_y: np.ndarray) -> Any:
+        """:meth:`_policy_step` for the stock ``EnsemblePolicy`` with no step observers: the
+        commands its ``act`` returns (``Turn(turn)``, then ``Translate`` of its translation
+        for the observation after the turn, then None), sent without asking for them.
+
+        The same commands from the same observations in the same order, so the same bits
+        (tests/physics/test_hexagon.py compares whole histories); it skips the two
+        observations whose answer is known and ``act``'s dispatch, about a sixth of the
+        Python per control step of the hexagon.
+        """
+        setup, recorder, k = self._setup(), self._recorder, self.k
+        assert recorder is not None
+        plant, parts = setup.plant, setup.parts
+        turn = Turn(policy.turn)
+        plant.execute(turn)
+        recorder.command(k, turn)
+        x, y, theta = plant.poses()
+        u = policy.translation(Observation(x, y, theta, goal_x, goal_y, k, 1,
+                                           None if parts is None else parts()))
+        drive = Translate(float(u) if u.ndim == 0 else u)
+        plant.execute(drive)
+        recorder.command(k, drive)
+        return 0.0 + drive.distance
 
     def run_to_end(self) -> None:
         """Run the remaining steps (what iterating does, without an observation per step)."""

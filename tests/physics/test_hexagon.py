@@ -99,3 +99,46 @@ def test_history_records_parts_and_the_goal_phase_for_rendering() -> None:
     # goal step = 2 x control step; phase 1 ends at goal step 300
     assert history["phase"].tolist() == [1, 1, 1, 2, 2]
     assert history["parts"].shape == (5, 3, 3)
+
+
+def test_the_stock_policy_shortcut_is_bit_for_bit_the_general_loop() -> None:
+    """The run loop sends the stock EnsemblePolicy's turn and translation without asking
+    act() for them; with a step observer (which forces the general loop) or a subclass
+    the whole history and summary are the same bits."""
+    from dataclasses import replace
+
+    from assembly_sim.control.ensemble import EnsemblePolicy
+    from assembly_sim.runtime.loop import Run, build
+
+    class Asked(EnsemblePolicy):
+        """The same policy, asked through act() by the general loop."""
+
+    def runs(name: str, overrides: tuple[str, ...]) -> list[dict[str, np.ndarray]]:
+        scenario = load(name, overrides)
+        out = []
+        for how in ("shortcut", "observer", "subclass"):
+            setup = build(scenario, np.random.default_rng(scenario.seed))
+            if how == "observer":
+                setup = replace(setup, observers=(lambda command, before, after: None,))
+            elif how == "subclass":
+                stock = setup.policy
+                assert type(stock) is EnsemblePolicy
+                setup = replace(setup, policy=Asked(stock.belief, turn=stock.turn,
+                                                    saturation=stock.saturation,
+                                                    inverse_epsilon=stock.inverse_epsilon))
+            loop = Run(scenario, setup=setup)
+            loop.run_to_end()
+            history = dict(loop.history())
+            history["parts_final"] = np.asarray(loop.trace().report.get("parts_final", []))
+            out.append(history)
+        return out
+
+    cases = ((SCENARIO, ("steps=400", "physics.impulse_noise=0.05", "seed=3")),
+             ("thesis/robotics_to_illinois",
+              ("kinematic.path=plain", "steps=300", "noise.alpha1=0.001")))
+    for name, overrides in cases:
+        shortcut, *general = runs(name, overrides)
+        for other in general:
+            assert shortcut.keys() == other.keys()
+            for key, value in shortcut.items():
+                assert np.asarray(value).tobytes() == np.asarray(other[key]).tobytes(), key

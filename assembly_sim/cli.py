@@ -43,15 +43,10 @@ def _load(args: argparse.Namespace):
     An option that does not apply to the scenario's engine (``--steps`` on the
     continuous engine, ``--trails`` on physics) is a one-line error, not ignored.
     """
-    from .config.scenario import load
-    from .core.registry import check_options
+    from .config.scenario import load_command_line
 
-    overrides = list(args.set or ())
-    overrides += [f"{key}={value}" for key, value in (("seed", args.seed), ("steps", args.steps))
-                  if value is not None]
-    scenario = load(args.scenario, tuple(overrides))
-    check_options(scenario.engine, _engine_options(args))
-    return scenario
+    return load_command_line(args.scenario, args.set, args.seed, args.steps,
+                             _engine_options(args))
 
 
 def _progress_bar(total: int, quiet: bool, desc: str):
@@ -153,16 +148,6 @@ def cmd_list(args: argparse.Namespace) -> int:
     return 0
 
 
-def _add_scenario_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("scenario", help="scenario file, or a bundled name (see `assembly-sim list`)")
-    p.add_argument("--seed", type=int, help="override the scenario's seed")
-    p.add_argument("--steps", type=int, help="override the number of control steps")
-    p.add_argument(
-        "--set", action="append", metavar="KEY=VALUE",
-        help="override any scenario key by its dotted name, e.g. --set robots.count=60",
-    )
-
-
 class _Parser(argparse.ArgumentParser):
     """argparse with a one-line usage error (exit 2), not the whole usage block.
 
@@ -196,6 +181,7 @@ def _named_command(argv: Sequence[str] | None) -> str | None:
 
 def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     """The CLI's parser; with ``only``, of the lazy subcommands just that one is added."""
+    from .config.scenario import add_scenario_arguments
     from .core.version import __version__
     from .render.commands import add_render_args, add_render_commands
 
@@ -209,7 +195,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("run", help="run a scenario headless (and write its results)")
-    _add_scenario_args(p)
+    add_scenario_arguments(p)
     p.add_argument("--out", metavar="DIR",
                    help="write summary.json and history.npz here (default: write nothing, "
                         "print the summary line)")
@@ -218,7 +204,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("check", help="run a scenario and compare its final poses with a golden")
-    _add_scenario_args(p)
+    add_scenario_arguments(p)
     p.add_argument("--golden", metavar="FILE",
                    help="golden file (default: tests/goldens/<scenario name>.json)")
     p.add_argument("--update", action="store_true",

@@ -63,14 +63,24 @@ def _run(name: str, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
 
 
 def _process_seconds(*argv: str) -> float:
-    """Best of three wall times of ``python -m assembly_sim ARGV`` as a whole process."""
+    """Best of three wall times of ``python -m assembly_sim ARGV`` as a whole process,
+    after one untimed run.
+
+    The processes cache their bytecode in a temporary prefix, as an installed package has
+    its ``.pyc``: with ``PYTHONDONTWRITEBYTECODE`` set, every module edited since its last
+    cache would be compiled again in every timed run (``tools/bench_physics_vs_box2d.py``
+    does the same).
+    """
     best = float("inf")
     with tempfile.TemporaryDirectory() as tmp:
-        for i in range(3):
+        env = dict(os.environ, PYTHONPYCACHEPREFIX=f"{tmp}/pycache")
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        for i in range(4):
             began = time.perf_counter()
             subprocess.run([sys.executable, "-m", "assembly_sim", *argv, "--out",
-                            f"{tmp}/r{i}", "--quiet"], check=True, cwd=tmp)
-            best = min(best, time.perf_counter() - began)
+                            f"{tmp}/r{i}", "--quiet"], check=True, cwd=tmp, env=env)
+            if i:
+                best = min(best, time.perf_counter() - began)
     return best
 
 

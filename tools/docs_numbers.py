@@ -217,11 +217,22 @@ def measure_sweeps() -> dict[str, Any]:
     return {"hexagon_noise": levels}
 
 
+PLANNED_ONLY: set[str] = set()
+
+
 def measure_planned(mode: str = "auto") -> dict[str, Any]:
     """The planner's bundled scenarios: success over 30 seeds at impulse noise 0.1 and 0.2,
-    with ``goal.plan = mode``; closed loop also the mean and most re-plans per run."""
-    out: dict[str, Any] = {}
+    with ``goal.plan = mode``; closed loop also the mean and most re-plans per run.
+
+    ``measure planned:square`` (or ``planned_closed:square``) re-runs one scenario and keeps
+    the others' values.
+    """
+    section = "planned" if mode == "auto" else "planned_closed"
+    out: dict[str, Any] = dict(load_numbers().get(section, {}).get("values", {})) \
+        if PLANNED_ONLY else {}
     for name in ("hexagon", "hexagon_moved", "two_hexagons", "square"):
+        if PLANNED_ONLY and name not in PLANNED_ONLY:
+            continue
         with tempfile.TemporaryDirectory() as tmp:
             subprocess.run([sys.executable, "-m", "assembly_sim", "sweep", f"planned/{name}",
                             "--set", f"goal.plan={mode}",
@@ -361,6 +372,8 @@ def main() -> int:
     SWEEP_DIR = args.sweep_dir
     if args.action == "measure":
         BENCH_ONLY.update(s.partition(":")[2] for s in args.sections if s.startswith("bench:"))
+        PLANNED_ONLY.update(s.partition(":")[2] for s in args.sections
+                            if s.startswith(("planned:", "planned_closed:")))
         args.sections = [s.partition(":")[0] for s in args.sections]
         unknown = set(args.sections) - set(SECTIONS)
         if unknown:

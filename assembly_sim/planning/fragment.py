@@ -17,11 +17,11 @@ from typing import Any
 import numpy as np
 
 from ..config.goalspec import ArcSpec, GoalPhase, GoalSegment
+from ..config.tomlwrite import toml_text
 from .planner import Plan
 from .timeline import DIGITS, ArcMove, Hold, PathMove
 
-__all__ = ["goal_phases", "number", "phases_toml", "scenario_toml",
-           "value_text"]
+__all__ = ["goal_phases", "number", "phases_toml", "scenario_toml"]
 
 
 def _r(value: float) -> float:
@@ -138,39 +138,6 @@ def phases_toml(plan: Plan, per: int, labels: bool = True,
 # -- the whole planned scenario as TOML ---------------------------------------------------
 
 
-def _string(text: str) -> str:
-    """A TOML basic string (quotes, backslashes and control characters escaped)."""
-    out = []
-    for ch in text:
-        if ch in '"\\':
-            out.append("\\" + ch)
-        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
-            out.append(f"\\u{ord(ch):04x}")
-        else:
-            out.append(ch)
-    return '"' + "".join(out) + '"'
-
-
-def value_text(value: Any) -> str:
-    """``value`` (a scenario table value) as TOML; floats by ``repr``, which reads back
-    as the same float, so the written scenario is the scenario."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        if math.isinf(value):
-            return "inf" if value > 0 else "-inf"
-        return repr(value)
-    if isinstance(value, str):
-        return _string(value)
-    if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(value_text(v) for v in value) + "]"
-    if isinstance(value, dict):
-        return "{" + ", ".join(f"{k} = {value_text(v)}" for k, v in value.items()) + "}"
-    raise TypeError(f"no TOML text for {value!r}")
-
-
 def _is_tables(value: Any) -> bool:
     return isinstance(value, list) and bool(value) and all(isinstance(v, dict) for v in value)
 
@@ -186,7 +153,7 @@ def scenario_toml(table: dict[str, Any], defaults: dict[str, Any], goal: str) ->
             continue
         if value == defaults.get(key, object()) and key != "name":
             continue
-        lines.append(f"{key} = {value_text(value)}")
+        lines.append(f"{key} = {toml_text(value)}")
     for key, value in table.items():
         if key == "goal":
             continue
@@ -195,10 +162,10 @@ def scenario_toml(table: dict[str, Any], defaults: dict[str, Any], goal: str) ->
             changed = {k: v for k, v in value.items() if base.get(k, object()) != v}
             if changed:
                 lines += ["", f"[{key}]"]
-                lines += [f"{k} = {value_text(v)}" for k, v in changed.items()]
+                lines += [f"{k} = {toml_text(v)}" for k, v in changed.items()]
         elif _is_tables(value):
             for entry in value:
                 lines += ["", f"[[{key}]]"]
-                lines += [f"{k} = {value_text(v)}" for k, v in entry.items() if v != []]
+                lines += [f"{k} = {toml_text(v)}" for k, v in entry.items() if v != []]
     lines += ["", goal.rstrip("\n")]
     return "\n".join(lines) + "\n"

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..config.goalspec import GoalPhase
 
-__all__ = ["CheckedPhase", "Replanner", "follows_parts"]
+__all__ = ["CheckedPhase", "Replanner"]
 
 
 class Replanner(Protocol):
@@ -59,12 +59,7 @@ class CheckedPhase(GoalPhase):
     replanner: Replanner | None = field(default=None, compare=False, repr=False)
 
     @property
-    def anchored(self) -> bool:
-        """True: the phase runs closed loop (the engine hands it to the supervisor), though
-        its segments follow no part (:func:`follows_parts` is False)."""
+    def closed_loop(self) -> bool:
+        """True: the phase is checked against the plan (the engine hands it to the
+        supervisor), though its segments follow no part (``anchored`` is False)."""
         return True
-
-
-def follows_parts(phase: GoalPhase) -> bool:
-    """Whether any segment of ``phase`` is anchored to a part."""
-    return any(s.anchor is not None for s in phase.segments)

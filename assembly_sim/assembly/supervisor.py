@@ -68,7 +68,7 @@ from ..core.contracts import EpsilonBelief, Poses
 from ..core.errors import ScenarioError
 from ..goals.tracking import segment_of
 from .anchors import AnchorFrame, detour
-from .checks import CheckedPhase, follows_parts
+from .checks import CheckedPhase
 from .poses import pose_distance, to_world, wrap
 from .targets import Targets
 
@@ -313,7 +313,7 @@ class Supervisor:
         phase = self.phases[index]
         control_steps = math.ceil(self._duration(index) / self.per)
         state = _PhaseState(index, step, start.copy(), step + control_steps)
-        if follows_parts(phase):
+        if phase.anchored:
             state.teams = self._teams(phase, robots)
         self._state = state
 
@@ -358,7 +358,7 @@ class Supervisor:
     def _end_points(self, state: _PhaseState, goals: np.ndarray) -> np.ndarray:
         """Where the next phase's path segments start."""
         phase = self.phases[state.index]
-        if follows_parts(phase):
+        if phase.anchored:
             return goals.copy()
         duration = self._duration(state.index)
         s = 1.0 if not self.last_goal else (duration - 1) / duration
@@ -382,7 +382,7 @@ class Supervisor:
             if state is None:
                 return self._final.copy()
             phase = self.phases[state.index]
-            if not follows_parts(phase):
+            if not phase.anchored:
                 j = self.per * (step - state.began)
                 duration = self._duration(state.index)
                 if j >= duration:

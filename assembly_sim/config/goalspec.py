@@ -128,5 +128,11 @@ class GoalPhase:
 
     @property
     def anchored(self) -> bool:
-        """Whether any segment follows a part (the phase runs closed-loop)."""
+        """Whether any segment follows a part."""
         return any(s.anchor is not None for s in self.segments)
+
+    @property
+    def closed_loop(self) -> bool:
+        """Whether the phase needs the closed-loop supervisor: it has anchored segments
+        (a plan's checked phases, ``assembly.checks.CheckedPhase``, need it too)."""
+        return self.anchored

@@ -144,9 +144,10 @@ def _target_row(pose: np.ndarray | None, targets: Targets, j: int,
 
 def _supervisor(scenario: Scenario, plant: PhysicsPlant, outlines: list[Any],
                 targets: Targets, belief: Any, starts: Any) -> Supervisor | None:
-    """The closed-loop goal source, if any goal segment is anchored to a part."""
+    """The closed-loop goal source, if any goal phase runs closed loop (anchored
+    segments, or a plan's checked phases)."""
     goal = scenario.goal
-    if goal.shape != "trajectory" or not any(phase.anchored for phase in goal.phases):
+    if goal.shape != "trajectory" or not any(phase.closed_loop for phase in goal.phases):
         return None
     from ..assembly.supervisor import Supervisor  # closed-loop runs only: 10 ms of imports
 

@@ -118,7 +118,7 @@ def run_sweep(
     :class:`~assembly_sim.sweep.execute.SweepAborted` after writing results.csv and
     sweep.json from the rows finished so far.
     """
-    from ..storage import prepare_out_dir, write_result
+    from ..storage import held_signals, prepare_out_dir, write_result
 
     began = time.perf_counter()
     out = prepare_out_dir(out)
@@ -143,8 +143,9 @@ def run_sweep(
                     if outcome.result is not None:  # the run folder first, then its row
                         write_result(outcome.result, out / "runs" / f"{outcome.index:06d}")
                     row = _row(rows[outcome.index], outcome)
-                    write_row(out, row)
-                    done[outcome.index] = row
+                    with held_signals():  # on disk and in results.csv, or in neither
+                        write_row(out, row)
+                        done[outcome.index] = row
                     ran += 1
                     if bar is not None:
                         bar.update(1)

@@ -171,6 +171,29 @@ def test_sigterm_mid_sweep_keeps_finished_rows_and_resume_finishes_it(tmp_path):
     assert json.loads((out / "sweep.json").read_text())["complete"]
 
 
+def test_a_signal_just_after_a_row_is_written_still_lists_that_row(tmp_path, monkeypatch):
+    # SIGINT right after the third row file lands: results.csv must list every row
+    # file (a signal between the write and its record once left one out).
+    from assembly_sim.sweep import driver
+
+    written = []
+
+    def write_then_signal(out, row):
+        real_write_row(out, row)
+        written.append(row["index"])
+        if len(written) == 3:
+            os.kill(os.getpid(), signal.SIGINT)
+
+    real_write_row = driver.write_row
+    monkeypatch.setattr(driver, "write_row", write_then_signal)
+    out = tmp_path / "s"
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(_sweep(), out)
+    assert len(written) == 3
+    assert len(list((out / "rows").glob("*.json"))) == 3
+    assert [r["row"] for r in _table(out)] == ["0", "1", "2"]
+
+
 def test_a_killed_worker_stops_the_sweep_and_resume_finishes_it(tmp_path):
     from assembly_sim.sweep.execute import SweepAborted
     from assembly_sim.sweep.results import read_rows

@@ -374,7 +374,8 @@ def main() -> int:
         BENCH_ONLY.update(s.partition(":")[2] for s in args.sections if s.startswith("bench:"))
         PLANNED_ONLY.update(s.partition(":")[2] for s in args.sections
                             if s.startswith(("planned:", "planned_closed:")))
-        args.sections = [s.partition(":")[0] for s in args.sections]
+        # bench:a bench:b is one bench section restricted to a and b, measured once
+        args.sections = list(dict.fromkeys(s.partition(":")[0] for s in args.sections))
         unknown = set(args.sections) - set(SECTIONS)
         if unknown:
             ap.error(f"unknown sections: {', '.join(sorted(unknown))}")

@@ -184,8 +184,9 @@ def measure_bench() -> dict[str, Any]:
         if BENCH_ONLY and key not in BENCH_ONLY:
             continue
         result = _bench_json(script, *args)
-        if result is not None:
-            out[key] = result
+        if result is None:  # nothing written: an old value must not get today's date
+            raise SystemExit(f"measure bench: {script} failed; numbers.json unchanged")
+        out[key] = result
     return out
 
 

@@ -99,15 +99,21 @@ class EnsemblePolicy:
                             self.unidirectional)
         return u
 
-    def act(self, obs: Observation) -> Command | None:
-        """Stage 0: ``Turn``; stage 1: ``Translate``; then the control step is over.
+    def drive(self, obs: Observation) -> Translate:
+        """The control step's ``Translate`` for the observation after its turn."""
+        u = self.translation(obs)
+        return Translate(float(u) if u.ndim == 0 else u)
 
-        ``runtime.loop.Run`` sends these two commands of this class without calling ``act``
-        (``Run._ensemble_step``): change both together.
+    def act(self, obs: Observation) -> Command | None:
+        """Stage 0: ``Turn``; stage 1: ``Translate`` (:meth:`drive`); then the control
+        step is over.
+
+        ``runtime.loop.Run`` sends this class's two commands without calling ``act``
+        (``Run._ensemble_step``, through :meth:`drive`): a subclass that overrides ``act``
+        runs through ``act``.
         """
         if obs.stage == 0:
             return Turn(self.turn)
         if obs.stage == 1:
-            u = self.translation(obs)
-            return Translate(float(u) if u.ndim == 0 else u)
+            return self.drive(obs)
         return None

@@ -235,12 +235,14 @@ class Run:
 
     def observe(self, goal: np.ndarray | None = None, stage: int = 0) -> Observation:
         """What the policy sees now."""
+        goal = self.goals() if goal is None else goal
+        return self._observation(goal[..., 0], goal[..., 1], stage)
+
+    def _observation(self, goal_x: np.ndarray, goal_y: np.ndarray, stage: int) -> Observation:
         setup = self._setup()
         x, y, theta = setup.plant.poses()
-        goal = self.goals() if goal is None else goal
         parts = setup.parts() if setup.parts is not None else None
-        return Observation(x, y, theta, goal[..., 0], goal[..., 1], step=self.k,
-                           stage=stage, parts=parts)
+        return Observation(x, y, theta, goal_x, goal_y, self.k, stage, parts)
 
     def step(self, policy: Policy | None = None) -> Observation:
         """Run one control step (the commands ``policy`` or the run's policy returns)."""
@@ -274,13 +276,10 @@ class Run:
 
     def _policy_step(self, policy: Policy, goal_x: np.ndarray, goal_y: np.ndarray) -> Any:
         """Ask ``policy`` for commands until it returns None; the step's summed translation."""
-        setup, k = self._setup(), self.k
-        act, plant, parts = policy.act, setup.plant, setup.parts
+        k, act, observation = self.k, policy.act, self._observation
         translation: Any = 0.0
         for stage in range(MAX_COMMANDS_PER_STEP + 1):
-            x, y, theta = plant.poses()  # what observe() gives, without its lookups
-            command = act(Observation(x, y, theta, goal_x, goal_y, k, stage,
-                                      None if parts is None else parts()))
+            command = act(observation(goal_x, goal_y, stage))
             if command is None:
                 break
             if stage == MAX_COMMANDS_PER_STEP:
@@ -304,14 +303,11 @@ class Run:
         """
         setup, recorder, k = self._setup(), self._recorder, self.k
         assert recorder is not None
-        plant, parts = setup.plant, setup.parts
+        plant = setup.plant
         turn = Turn(policy.turn)
         plant.execute(turn)
         recorder.command(k, turn)
-        x, y, theta = plant.poses()
-        u = policy.translation(Observation(x, y, theta, goal_x, goal_y, k, 1,
-                                           None if parts is None else parts()))
-        drive = Translate(float(u) if u.ndim == 0 else u)
+        drive = policy.drive(self._observation(goal_x, goal_y, 1))
         plant.execute(drive)
         recorder.command(k, drive)
         return 0.0 + drive.distance

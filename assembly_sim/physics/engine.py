@@ -86,6 +86,8 @@ def build_physics(scenario: Scenario, rng: np.random.Generator,
     def report() -> dict[str, Any]:
         final = plant.part_poses()
         geometry = plant.geometry()
+        fitted = targets.poses(final) \
+            if targets and any(g.centre is None for g in targets.groups) else None
         out: dict[str, Any] = {
             "parts_final": final.tolist(),
             "physics_steps": plant.physics_steps,
@@ -96,7 +98,7 @@ def build_physics(scenario: Scenario, rng: np.random.Generator,
                 "part_vertices": np.asarray(geometry["diamond"]).tolist(),
                 "parts_vertices": [np.asarray(o).tolist()
                                    for o in geometry["outlines"]],  # type: ignore[attr-defined]
-                "targets": [_target_row(target_poses.get(j), targets, j, final)
+                "targets": [_target_row(target_poses.get(j), targets, j, fitted)
                             for j in range(len(final))],
             },
         }
@@ -131,14 +133,16 @@ def build_physics(scenario: Scenario, rng: np.random.Generator,
 
 
 def _target_row(pose: np.ndarray | None, targets: Targets, j: int,
-                final: np.ndarray) -> list[float] | None:
+                fitted: dict[int, np.ndarray] | None) -> list[float] | None:
     """Part j's target pose for drawing: its own target, or its group's slot (placed as
-    the target says; fitted to the final poses when it gives no placement)."""
+    the target says; ``fitted``, the targets fitted to the final poses, when it gives no
+    placement)."""
     if pose is None:
         return None
     group = next((g for g in targets.groups if j in g.parts), None)
     if group is not None and group.centre is None:
-        pose = targets.poses(final)[j]
+        assert fitted is not None
+        pose = fitted[j]
     return [float(v) for v in pose]
 
 

@@ -106,6 +106,9 @@ def resolve(reference: str) -> Callable[..., Any]:
 
 _ALL_GOALS = frozenset({"goal.shape = 'trajectory'", "obstacles", "calibration.enabled"})
 
+#: The engine the ``hw`` commands drive (``assembly_sim.hw_command``): the Segbot fleet.
+HARDWARE_ENGINE = "segbot"
+
 ENGINES: dict[str, EngineSpec] = {
     spec.name: spec
     for spec in (
@@ -140,7 +143,7 @@ ENGINES: dict[str, EngineSpec] = {
             description="pymunk world: disc robots push parts by impulses (Box2D demo)",
         ),
         EngineSpec(
-            "segbot", "assembly_sim.hardware.engine:build_segbot",
+            HARDWARE_ENGINE, "assembly_sim.hardware.engine:build_segbot",
             features=_ALL_GOALS | {"goal.shape = 'mean'"},
             check="assembly_sim.config.checks:check_hardware",
             instead={"noise": "; the emulated fleet has hardware.slip and hardware.mocap_noise"},
@@ -150,8 +153,6 @@ ENGINES: dict[str, EngineSpec] = {
 }
 
 DEFAULT_ENGINE = "discrete"
-#: The engine the ``hw`` commands drive (``assembly_sim.hw_command``): the Segbot fleet.
-HARDWARE_ENGINE = "segbot"
 
 
 def engine(name: str) -> EngineSpec:

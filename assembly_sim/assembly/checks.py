@@ -51,11 +51,16 @@ class CheckedPhase(GoalPhase):
     expect : the part poses ``[x, y, angle]`` the plan has at the phase's end; empty: the
         phase is no checkpoint.
     label : what the phase does (the planner's words, for the re-plan's record).
+    checkpoint : ``"turn"`` (a part was just turned in place), ``"staged"`` (a part was
+        staged), or ``""``: no checkpoint.
+    part : the part just turned or staged (-1: none).
     replanner : who checks and re-plans.
     """
 
     expect: tuple[tuple[float, float, float], ...] = ()
     label: str = ""
+    checkpoint: str = ""
+    part: int = -1
     replanner: Replanner | None = field(default=None, compare=False, repr=False)
 
     @property

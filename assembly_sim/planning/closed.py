@@ -20,7 +20,6 @@ steps; every one is recorded in the summary's ``supervisor`` block (its step and
 from __future__ import annotations
 
 import dataclasses
-import re
 
 import numpy as np
 
@@ -29,18 +28,7 @@ from ..config.goalspec import GoalPhase
 from .fragment import goal_phases
 from .planner import Plan, Problem, plan_assembly, pose_error
 
-__all__ = ["CHECKPOINTS", "PlanReplanner", "checked_phases", "is_checkpoint"]
-
-#: Phases at whose end (their hold) a plan is checked: a part has just been turned in
-#: place, or staged (its team has walked behind it).
-CHECKPOINTS = ("turn part ", "wait behind part ")
-
-
-def is_checkpoint(label: str) -> bool:
-    """Whether the phase labelled ``label`` is a checkpoint: the hold after a part was
-    turned or staged (the part at rest where the plan knows its pose best)."""
-    return label.endswith("(hold)") and label.startswith(CHECKPOINTS)
-
+__all__ = ["PlanReplanner", "checked_phases"]
 
 def checked_phases(plan: Plan, per: int, replanner: PlanReplanner
                    ) -> tuple[CheckedPhase, ...]:
@@ -49,10 +37,12 @@ def checked_phases(plan: Plan, per: int, replanner: PlanReplanner
     out = []
     for planned, phase in zip(plan.phases, goal_phases(plan, per), strict=True):
         expect: tuple[tuple[float, float, float], ...] = ()
-        if is_checkpoint(planned.label):
+        checkpoint = planned.meta.get("checkpoint", "")  # set by the planner's holds
+        if checkpoint:
             expect = tuple((float(p[0]), float(p[1]), float(p[2])) for p in planned.parts)
         out.append(CheckedPhase(until=phase.until, segments=phase.segments, expect=expect,
-                                label=planned.label, replanner=replanner))
+                                label=planned.label, replanner=replanner,
+                                checkpoint=checkpoint, part=planned.meta.get("part", -1)))
     return tuple(out)
 
 
@@ -78,9 +68,8 @@ class PlanReplanner:
         than ``staged_tol`` / ``staged_deg`` (correcting a staged part means bringing it
         in again)."""
         s = self.settings
-        staged = phase.label.startswith(CHECKPOINTS[1])
-        found = re.match(r"\D*(\d+)", phase.label)
-        checked = int(found.group(1)) if found else -1  # the part just turned or staged
+        staged = phase.checkpoint == "staged"
+        checked = phase.part  # the part just turned or staged
         for j, (part, planned) in enumerate(zip(self.problem.parts, phase.expect,
                                                 strict=True)):
             # the other parts are staged, or wait where they started

@@ -286,7 +286,7 @@ class _Planner:
     # -- phases -----------------------------------------------------------------------------
 
     def travel(self, robots: Sequence[int], goals: Sequence[np.ndarray], active: int | None,
-               label: str) -> None:
+               label: str, checkpoint: tuple[str, int] | None = None) -> None:
         """Move ``robots`` to ``goals`` along collision-free paths, then hold."""
         moves = {}
         steps = self.timing.min_steps
@@ -301,7 +301,8 @@ class _Planner:
             steps = max(steps, self.timing.move_steps(length, lag, [i]))
         if moves:
             self.tl.add(steps, moves, label, self.poses)
-            self.tl.hold(self.timing.hold_steps(list(robots)), label + " (hold)", self.poses)
+            self.tl.hold(self.timing.hold_steps(list(robots)), label + " (hold)", self.poses,
+                         checkpoint)
 
     def _travel_lag(self, i: int, path: np.ndarray, movers: Sequence[int]) -> float:
         """The lag robot i may have on ``path`` (p, 2): ``lag_travel``, less where the
@@ -408,7 +409,8 @@ class _Planner:
         self.tl.add(steps, moves, f"turn part {k} by {math.degrees(angle):.1f} deg", self.poses,
                     {"kind": "push", "anchors": _anchors(k, robots, contacts),
                      "routes": {k: (before, tuple(float(v) for v in self.poses[k]))}})
-        self.tl.hold(self.timing.hold_steps(list(robots)), f"turn part {k} (hold)", self.poses)
+        self.tl.hold(self.timing.hold_steps(list(robots)), f"turn part {k} (hold)", self.poses,
+                     ("turn", k))
         self.back_off(k, robots, contacts, "turn")
 
     def turn_is_free(self, k: int, pivot: np.ndarray) -> bool:
@@ -762,7 +764,7 @@ def plan_assembly(problem: Problem) -> Plan:
                                      count=len(team), reach=s.push_reach)
         stand = planner.contacts_world(k, settle, s.wait_standoff)
         chosen = planner.assign(team, stand)
-        planner.travel(chosen, stand, k, f"wait behind part {k}")
+        planner.travel(chosen, stand, k, f"wait behind part {k}", ("staged", k))
         waiting[k] = (chosen, settle)
     _settle(planner, waiting, targets, dock)
     return Plan(start=planner.tl.start, phases=tuple(planner.tl.phases), order=tuple(order),

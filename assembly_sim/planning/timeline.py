@@ -85,7 +85,9 @@ class PlannedPhase:
       (the robots that work on parts in this phase);
     - ``standoff``: how far out from its contact each anchored robot stands [length];
     - ``routes``: part -> ((x, y, angle), ...): the poses a push takes the part through,
-      from where it starts.
+      from where it starts;
+    - ``checkpoint``, ``part``: on a hold where a closed-loop run checks the parts
+      (:meth:`Timeline.hold`).
     """
 
     steps: int
@@ -142,6 +144,12 @@ class Timeline:
         self.phases.append(PlannedPhase(int(steps), chosen, label, np.array(parts, float),
                                         dict(meta or {"kind": "travel"})))
 
-    def hold(self, steps: int, label: str, parts: np.ndarray) -> None:
-        """Append a phase in which every goal stays."""
-        self.add(steps, {}, label, parts, {"kind": "hold"})
+    def hold(self, steps: int, label: str, parts: np.ndarray,
+             checkpoint: tuple[str, int] | None = None) -> None:
+        """Append a phase in which every goal stays; ``checkpoint`` ``(what, part)``
+        marks it as one where a closed-loop run checks the parts (``planning.closed``):
+        ``"turn"``, part just turned in place, or ``"staged"``, part staged."""
+        meta: dict[str, Any] = {"kind": "hold"}
+        if checkpoint is not None:
+            meta["checkpoint"], meta["part"] = checkpoint
+        self.add(steps, {}, label, parts, meta)

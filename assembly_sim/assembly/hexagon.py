@@ -25,6 +25,7 @@ import numpy as np
 
 from ..config.parts import HEXAGON_ANGLE_TOL_DEG as ANGLE_TOL_DEG
 from ..config.parts import HEXAGON_SPREAD_TOL as SPREAD_TOL
+from .poses import wrap
 
 __all__ = [
     "AssemblyScore",
@@ -178,10 +179,6 @@ def slot_poses(centre: tuple[float, float], rotation: float,
                             cy - half_diagonal * np.cos(angles), angles])
 
 
-def _wrap(a: np.ndarray | float, period: float) -> np.ndarray:
-    return (np.asarray(a, dtype=float) + period / 2) % period - period / 2
-
-
 def fitted_placement(poses: np.ndarray, half_diagonal: float = H
                      ) -> tuple[tuple[float, float], float, np.ndarray]:
     """The hexagon closest to three diamonds where they are: ``(centre, rotation, slots)``.
@@ -211,11 +208,11 @@ def fitted_placement(poses: np.ndarray, half_diagonal: float = H
     assert best is not None
     z, slot = best
     # the three slots turned by 120 degrees are the same hexagon: keep |rotation| <= 60
-    rotation = float(_wrap(np.angle(z), 2.0 * math.pi / 3.0))
+    rotation = float(wrap(np.angle(z), 2.0 * math.pi / 3.0))
     slot = (slot + float(np.angle(z)) - rotation) % (2.0 * math.pi)
     slots = slot_poses((float(centre[0]), float(centre[1])), rotation, half_diagonal)
     # slots[k] with k = order[i] belongs to part i
     k = np.rint(slot / (2.0 * math.pi / 3.0)).astype(int) % 3
     mine = slots[k].copy()
-    mine[:, 2] = poses[:, 2] + _wrap(mine[:, 2] - poses[:, 2], math.pi)
+    mine[:, 2] = poses[:, 2] + wrap(mine[:, 2] - poses[:, 2], math.pi)
     return (float(centre[0]), float(centre[1])), rotation, mine

@@ -45,6 +45,7 @@ from typing import Any
 
 import numpy as np
 
+from ..assembly.poses import wrap
 from ..core.errors import ScenarioError
 from .geometry import (
     Rect,
@@ -775,7 +776,7 @@ def pose_error(shape: PartShape, pose: np.ndarray, reference: np.ndarray) -> tup
     """How far ``pose`` is from ``reference``: position [length] and angle modulo the
     part's symmetry [deg]."""
     period = 2.0 * math.pi / shape.symmetry
-    turn = (float(pose[2]) - float(reference[2]) + 0.5 * period) % period - 0.5 * period
+    turn = float(wrap(float(pose[2]) - float(reference[2]), period))
     return float(np.hypot(*(np.asarray(pose[:2], float) - np.asarray(reference[:2], float)))), \
         abs(math.degrees(turn))
 

@@ -94,7 +94,11 @@ def _handles_sigterm(pid: int) -> bool:
 
 
 def _temporaries(work: Path) -> list[str]:
-    return sorted(p.relative_to(work).as_posix() for p in work.rglob("*") if ".part" in p.name)
+    # os.walk, not rglob: it skips a folder that vanishes while it looks (the program
+    # creates and removes its out-folder probe while this polls)
+    return sorted((Path(top) / name).relative_to(work).as_posix()
+                  for top, dirs, files in os.walk(work) for name in dirs + files
+                  if ".part" in name)
 
 
 def _interrupt(job: Job, sig: str, moment: str, work: Path) -> dict[str, Any]:

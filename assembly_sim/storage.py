@@ -36,6 +36,7 @@ import numpy as np
 
 from .core.errors import RunError, ScenarioError
 from .core.results import Result
+from .runtime.summary import PER_ROBOT_KEYS
 
 __all__ = [
     "COMPRESS_MAX_BYTES", "MAX_HISTORY_BYTES", "MAX_JSON_BYTES", "Outputs", "atomic_path",
@@ -563,17 +564,13 @@ def read_summary(run_dir: str | Path) -> dict[str, Any]:
                                 f"{_type_name(types)}")
     if data["steps"] < 0:
         raise ScenarioError(f"{path}: steps = {data['steps']}: expected a whole number >= 0")
-    for key in _POINTER_KEYS:
+    for key in PER_ROBOT_KEYS:  # above summary.INLINE_ROBOTS they name history arrays
         value = data.get(key)
         if isinstance(value, dict) and not _pointer(value):
             raise ScenarioError(f"{path}: {key} = {json.dumps(value)[:80]}: expected "
                                 '{"in": "history.npz", "keys": [array names]} and optionally '
                                 '"row": -1')
     return data
-
-
-#: summary keys that above summary.INLINE_ROBOTS name history arrays instead of listing
-_POINTER_KEYS = ("robots_final", "goals_final", "epsilon")
 
 
 def _pointer(value: dict[str, Any]) -> bool:
@@ -594,9 +591,8 @@ _HISTORY_SHAPES: dict[str, tuple[str | int, ...]] = {
     "error_step": ("E",), "error_time": ("E",), "mean_distance": ("E",),
     "mean_squared_distance": ("E",), "lyapunov": ("E",),
     "command_step": ("C",), "command_kind": ("C",), "command_value": ("C",),
-    # a large run's final state (runtime.summary.PER_ROBOT_KEYS)
-    "final_x": ("n",), "final_y": ("n",), "final_theta": ("n",), "final_goal_x": ("n",),
-    "final_goal_y": ("n",), "epsilon": ("n",),
+    # a large run's final state: one value a robot
+    **{name: ("n",) for names in PER_ROBOT_KEYS.values() for name in names},
 }
 _STEP_KEYS = ("pose_step", "error_step", "command_step")
 _MAX_NDIM = 4

@@ -70,17 +70,26 @@ def test_a_final_state_other_than_the_last_sample_gets_arrays_of_its_own():
     assert np.signbit(arrays["final_theta"]).all()
 
 
-def test_a_summary_pointer_must_name_history_arrays(tmp_path):
+@pytest.mark.parametrize("key", sorted(WHERE))
+def test_a_summary_pointer_must_name_history_arrays(tmp_path, key):
     base = {"scenario": "s", "engine": "discrete", "steps": 1}
     for bad in ({"in": "history.npz", "keys": ["x"], "row": 0},
                 {"in": "history.npz", "keys": []}, {"in": "other.npz", "keys": ["x"]},
                 {"in": "history.npz", "keys": ["x"], "row": True}):
-        (tmp_path / "summary.json").write_text(json.dumps({**base, "robots_final": bad}))
-        with pytest.raises(ScenarioError, match="robots_final"):
+        (tmp_path / "summary.json").write_text(json.dumps({**base, key: bad}))
+        with pytest.raises(ScenarioError, match=key):
             storage.read_summary(tmp_path)
-    for good in (LAST["robots_final"], {"in": "history.npz", "keys": WHERE["robots_final"]}):
-        (tmp_path / "summary.json").write_text(json.dumps({**base, "robots_final": good}))
-        assert storage.read_summary(tmp_path)["robots_final"] == good
+    for good in (LAST[key], {"in": "history.npz", "keys": WHERE[key]}):
+        (tmp_path / "summary.json").write_text(json.dumps({**base, key: good}))
+        assert storage.read_summary(tmp_path)[key] == good
+
+
+@pytest.mark.parametrize("name", [n for names in WHERE.values() for n in names])
+def test_a_large_runs_final_arrays_must_have_one_value_a_robot(tmp_path, name):
+    arrays = {"x": np.zeros((2, 3)), name: np.zeros((3, 1))}
+    np.savez(tmp_path / "history.npz", **arrays)
+    with pytest.raises(ScenarioError, match=f"{name} has shape"):
+        storage.read_history(tmp_path)
 
 
 def test_up_to_the_limit_the_summary_lists_them():

@@ -21,7 +21,7 @@ neighbour hits both sides alike):
   testbed's default). Target: run ratio <= 1.0.
 
 Both processes cache their bytecode in a temporary directory, filled by one untimed run
-of each (``--env-bytecode``: as the environment says; see ``_env``).
+of each (``--env-bytecode``: as the environment says; see ``tools/_timing.py``).
 
 Needs the ``Box2D`` package (pybox2d); without it the benchmark prints why and exits 0.
 """
@@ -31,7 +31,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import os
 import resource
 import subprocess
 import sys
@@ -41,30 +40,22 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "tools"))
+
+from _timing import checkout_env  # noqa: E402
+
 SCENARIO = ROOT / "scenarios" / "assembly_hexagon.toml"
 PORT = ROOT / "tools" / "box2d_hexagon.py"
 
 
-#: Where both timed processes keep their bytecode (None: as the environment says).
+#: Where both timed processes keep their bytecode (empty: as the environment says).
 PYCACHE: list[str] = []
 
 
 def _env() -> dict[str, str]:
-    """The subprocesses import this checkout's assembly_sim, whatever is installed.
-
-    Both run with bytecode caching into ``PYCACHE`` (a temporary prefix, so the work tree
-    gets no ``__pycache__``), as an installed package has its ``.pyc`` (pip compiles them
-    at install time). Without it an environment with ``PYTHONDONTWRITEBYTECODE`` recompiles
-    every project module whose ``.pyc`` is missing or stale in every timed run (~50 ms of
-    a 0.7 s process, depending on which files changed last), while the port's numpy and
-    Box2D load from their installed caches: a cost of the checkout, not of the code.
-    """
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), env.get("PYTHONPATH")]))
-    if PYCACHE:
-        env.pop("PYTHONDONTWRITEBYTECODE", None)
-        env["PYTHONPYCACHEPREFIX"] = PYCACHE[0]
-    return env
+    """This checkout's assembly_sim, bytecode cached in ``PYCACHE`` (``_timing.checkout_env``
+    says why)."""
+    return checkout_env(PYCACHE[0] if PYCACHE else None)
 
 
 #: CPU seconds (user + system) of the last ``_timed`` subprocess.
@@ -176,8 +167,7 @@ def startup_floor() -> float:
 
 def bare_port(n_steps: int, sleep: bool) -> float:
     """Seconds for ``n_steps`` of the port's world at the project's constants."""
-    sys.path.insert(0, str(ROOT / "tools"))
-    import box2d_hexagon
+    import box2d_hexagon  # tools/ is on sys.path (see the top)
 
     p = _scenario().physics
     params = dataclasses.replace(

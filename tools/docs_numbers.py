@@ -64,17 +64,13 @@ def _run(name: str, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
 
 def _process_seconds(*argv: str) -> float:
     """Best of three wall times of ``python -m assembly_sim ARGV`` as a whole process,
-    after one untimed run.
+    after one untimed run that fills the bytecode cache (``tools/_timing.py``)."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    from _timing import checkout_env
 
-    The processes cache their bytecode in a temporary prefix, as an installed package has
-    its ``.pyc``: with ``PYTHONDONTWRITEBYTECODE`` set, every module edited since its last
-    cache would be compiled again in every timed run (``tools/bench_physics_vs_box2d.py``
-    does the same).
-    """
     best = float("inf")
     with tempfile.TemporaryDirectory() as tmp:
-        env = dict(os.environ, PYTHONPYCACHEPREFIX=f"{tmp}/pycache")
-        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        env = checkout_env(f"{tmp}/pycache")
         for i in range(4):
             began = time.perf_counter()
             subprocess.run([sys.executable, "-m", "assembly_sim", *argv, "--out",

@@ -27,23 +27,22 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import csv
+import sys
 import tempfile
 import time
 from pathlib import Path
 
 from assembly_sim.sweep import build_sweep, make_executor, run_sweep
-from assembly_sim.sweep.results import wilson
+from assembly_sim.sweep.results import read_sweep_json
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from _sweeps import level_key, noise_levels, success  # noqa: E402
 
 PLANS = (
     ("hand-written, open loop", "assembly_hexagon", ["control.saturation=20.0"]),
     ("closed loop (supervisor)", "assembly_hexagon_planned", []),
 )
-
-
-def rows_of(folder: Path) -> list[dict[str, str]]:
-    with open(folder / "results.csv", newline="") as fh:
-        return list(csv.DictReader(fh))
 
 
 def main() -> None:
@@ -58,7 +57,8 @@ def main() -> None:
     table: dict[str, dict[str, dict[str, float]]] = {}
     levels = [float(v) for v in args.levels.split(",")]
     executor = make_executor(workers=args.workers)
-    results: dict[tuple[str, float], list[dict[str, str]]] = {}
+    #: plan label -> its sweep's points by level_key (sweep.json's aggregates)
+    points: dict[str, dict[str, dict]] = {}
     walls: dict[str, float] = {}
     with tempfile.TemporaryDirectory() as scratch:
         root = args.out or Path(scratch)
@@ -72,9 +72,10 @@ def main() -> None:
                 if report.failed:
                     raise SystemExit(f"{scenario}: {report.failed} rows failed; see "
                                      f"{root / scenario}/results.csv")
-                for row in rows_of(root / scenario):
-                    results.setdefault((label, float(row["physics.impulse_noise"])),
-                                       []).append(row)
+                data = read_sweep_json(root / scenario)
+                if data is None:
+                    raise SystemExit(f"{scenario}: no sweep.json in {root / scenario}")
+                points[label] = noise_levels(data)
         finally:
             executor.close()
     print(f"hexagon assembly, {args.seeds} seeds per level, {args.workers} workers\n")
@@ -82,18 +83,17 @@ def main() -> None:
     print("| --- | --- | --- | --- | --- | --- |")
     for label, _, _ in PLANS:
         for level in levels:
-            rows = results[(label, level)]
-            hits = sum(r["assembly.success"] in ("True", "true", "1") for r in rows)
-            low, high = wilson(hits, len(rows)) or (0.0, 0.0)
-            replans = [float(r["supervisor.replans"]) for r in rows
-                       if r.get("supervisor.replans") not in (None, "")]
-            mean = f"{sum(replans) / len(replans):.1f}" if replans else "-"
-            print(f"| {label} | {level:g} | {hits} of {len(rows)} | {hits / len(rows):.0%} | "
-                  f"{low:.2f} .. {high:.2f} | {mean} |")
+            point = points[label][level_key(level)]
+            rate = success(point)
+            replans = point["metrics"].get("supervisor.replans", {}).get("mean")
+            mean = "-" if replans is None else f"{replans:.1f}"
+            print(f"| {label} | {level:g} | {rate['successes']} of {rate['runs']} | "
+                  f"{rate['rate']:.0%} | {rate['low']:.2f} .. {rate['high']:.2f} | {mean} |")
             key = "closed" if "closed" in label else "open"
-            table.setdefault(key, {})["noise_" + f"{level:g}".replace(".", "_")] = {
-                "assembled": hits, "runs": len(rows), "rate": hits / len(rows), "low": low,
-                "high": high, "replans": sum(replans) / len(replans) if replans else 0.0}
+            table.setdefault(key, {})[level_key(level)] = {
+                "assembled": rate["successes"], "runs": rate["runs"], "rate": rate["rate"],
+                "low": rate["low"], "high": rate["high"],
+                "replans": 0.0 if replans is None else replans}
     runs = args.seeds * len(levels)
     print()
     for label, wall in walls.items():

@@ -33,6 +33,11 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tools"))  # also when imported from a file (tests/test_docs.py)
+
+from _sweeps import noise_levels, success  # noqa: E402
+from _timing import checkout_env  # noqa: E402
+
 NUMBERS = ROOT / "docs" / "numbers.json"
 TEMPLATES = ROOT / "docs" / "src"
 #: template name -> page it renders to
@@ -65,9 +70,6 @@ def _run(name: str, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
 def _process_seconds(*argv: str) -> float:
     """Best of three wall times of ``python -m assembly_sim ARGV`` as a whole process,
     after one untimed run that fills the bytecode cache (``tools/_timing.py``)."""
-    sys.path.insert(0, str(ROOT / "tools"))
-    from _timing import checkout_env
-
     best = float("inf")
     with tempfile.TemporaryDirectory() as tmp:
         env = checkout_env(f"{tmp}/pycache")
@@ -204,14 +206,7 @@ def measure_sweeps() -> dict[str, Any]:
     if SWEEP_DIR is None:
         raise SystemExit("measure sweeps needs --sweep-dir DIR (a finished hexagon_noise sweep)")
     data = json.loads((SWEEP_DIR / "sweep.json").read_text())
-    levels = {}
-    for point in data["points"]:
-        noise = point["point"]["physics.impulse_noise"]
-        rate = point["metrics"]["assembly.success"]
-        level = "noise_" + f"{noise:g}".replace(".", "_")  # keys are dotted paths: no dots
-        levels[level] = {"runs": point["runs"], "rate": rate["rate"], "low": rate["wilson_low"],
-                         "high": rate["wilson_high"], "successes": rate["successes"]}
-    return {"hexagon_noise": levels}
+    return {"hexagon_noise": {key: success(p) for key, p in noise_levels(data).items()}}
 
 
 PLANNED_ONLY: set[str] = set()
@@ -239,18 +234,17 @@ def measure_planned(mode: str = "auto") -> dict[str, Any]:
             rows = [json.loads(f.read_text()) for f in sorted((Path(tmp) / "s" / "rows").glob(
                 "*.json"))]
         levels = {}
-        for point in data["points"]:
-            noise = point["point"]["physics.impulse_noise"]
-            rate = point["metrics"]["assembly.success"]
+        for key, point in noise_levels(data).items():
+            rate = success(point)
             failed = sorted(r["seed"] for r in rows if r["point"] == point["point"]
                             and not r["metrics"].get("assembly.success"))
-            level = {"runs": point["runs"], "successes": rate["successes"], "rate": rate["rate"],
+            level = {"runs": rate["runs"], "successes": rate["successes"], "rate": rate["rate"],
                      "failed_seeds": ", ".join(map(str, failed)) or "none"}
             replans = point["metrics"].get("supervisor.replans")
             if replans is not None:
                 level["replans_mean"] = replans["mean"]
                 level["replans_max"] = replans["max"]
-            levels["noise_" + f"{noise:g}".replace(".", "_")] = level
+            levels[key] = level
         out[name] = levels
     return out
 

@@ -56,18 +56,16 @@ def _place(outlines: Sequence[np.ndarray] | np.ndarray, poses: np.ndarray
     """
     poses = np.asarray(poses, dtype=float).reshape(-1, 3)
     if isinstance(outlines, np.ndarray):
-        c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
-        vx, vy = outlines[..., 0], outlines[..., 1]
-        return _shapes(np.stack([poses[:, :1] + c * vx - s * vy,
-                                 poses[:, 1:2] + s * vx + c * vy], axis=-1))
+        return _shapes(_rotate(outlines, poses))
     return [_rotate(np.asarray(o, dtype=float), p[None])[0]
             for o, p in zip(outlines, poses, strict=True)]
 
 
 def _rotate(verts: np.ndarray, pose: np.ndarray) -> np.ndarray:
-    """Body-frame ``verts`` (m, 2) placed at poses (k, 3) ``[x, y, angle]`` -> (k, m, 2)."""
+    """Body-frame ``verts`` placed at poses (k, 3) ``[x, y, angle]`` -> (k, m, 2): one
+    outline (m, 2) at every pose, or (k, m, 2), outline i at pose i."""
     c, s = np.cos(pose[:, 2])[:, None], np.sin(pose[:, 2])[:, None]
-    vx, vy = verts[:, 0][None], verts[:, 1][None]
+    vx, vy = verts[..., 0], verts[..., 1]
     return np.stack([pose[:, :1] + c * vx - s * vy, pose[:, 1:2] + s * vx + c * vy], axis=-1)
 
 

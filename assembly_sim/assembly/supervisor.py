@@ -66,13 +66,12 @@ from ..config.goalspec import GoalPhase, GoalSegment
 from ..config.parts import Supervisor as SupervisorSpec
 from ..core.contracts import EpsilonBelief, Poses
 from ..core.errors import ScenarioError
-from ..goals.tracking import segment_of
 from .anchors import AnchorFrame, detour
 from .checks import CheckedPhase
 from .poses import pose_distance, to_world, wrap
 from .targets import Targets
 
-__all__ = ["Route", "Supervisor"]
+__all__ = ["PhasePaths", "Route", "Supervisor"]
 
 
 class Route:
@@ -156,6 +155,101 @@ class Route:
         self.s = best[1]
 
 
+class PhasePaths:
+    """A phase's path segments (the unanchored ones) from fixed start goals, evaluated
+    for every robot at once.
+
+    The same floats as ``goals.tracking.segment_of(spec).at(start[i], [s])`` robot by
+    robot (the open-loop trajectory's definition): each kind of segment runs the same
+    arithmetic, in the same order, on an array over its robots instead of on one robot
+    (``tests/assembly/test_paths.py`` holds them equal bit for bit). What depends only on
+    the phase and its start (the robots of each kind, their start points, a polyline's
+    lengths) is computed once, when the phase begins; each control step only evaluates
+    the fraction ``s``.
+
+    Parameters
+    ----------
+    segments : the phase's segments, one per robot (anchored ones are left out: their
+        goals stay ``start``, for the supervisor to set).
+    start : (n, 2) the goals where the phase starts.
+    """
+
+    def __init__(self, segments: Sequence[GoalSegment], start: np.ndarray) -> None:
+        self.start = np.array(start, dtype=float)
+        self.start.flags.writeable = False
+        move_to: list[tuple[int, np.ndarray, tuple[float, float]]] = []
+        move_by: list[tuple[int, np.ndarray, tuple[float, float]]] = []
+        arcs: list[tuple[int, np.ndarray, Any]] = []
+        #: a polyline per robot: (robot, path (m, 2), its ends along it (m,))
+        self.polylines: list[tuple[int, np.ndarray, np.ndarray]] = []
+        #: robots whose goal is a fixed point other than their start (a jump to a hold)
+        fixed: list[tuple[int, np.ndarray]] = []
+        for i, spec in enumerate(segments):
+            if spec.anchor is not None:
+                continue
+            # a jump runs its segment from its own start, wherever the goal was
+            here = self.start[i] if spec.start is None else np.asarray(spec.start, dtype=float)
+            if spec.move_to is not None:
+                move_to.append((i, here, spec.move_to))
+            elif spec.move_by is not None:
+                move_by.append((i, here, spec.move_by))
+            elif spec.arc is not None:
+                arcs.append((i, here, spec.arc))
+            elif spec.polyline:
+                path = np.vstack([here[None], np.asarray(spec.polyline, float)])
+                lengths = np.linalg.norm(np.diff(path, axis=0), axis=1)
+                ends = np.concatenate([[0.0], np.cumsum(lengths)])
+                if ends[-1] == 0.0:  # no length: it stays at its start
+                    fixed.append((i, path[0]))
+                else:
+                    self.polylines.append((i, path, ends))
+            elif spec.start is not None:  # a hold from a jump's start
+                fixed.append((i, here))
+        base = self.start.copy()
+        for i, point in fixed:
+            base[i] = point
+        base.flags.writeable = False
+        #: the goals that do not move during the phase (holds, anchored robots' starts)
+        self.base = base
+        self._to = self._rows(move_to)
+        self._by = self._rows(move_by)
+        self._arc_robots = np.array([i for i, _, _ in arcs], dtype=int)
+        self._arc_centres = np.array(
+            [here + np.asarray(a.centre, dtype=float) for _, here, a in arcs],
+            dtype=float).reshape(-1, 2)
+        self._arc_radius = np.array([a.radius for _, _, a in arcs], dtype=float)
+        self._arc_start = np.array([a.start_deg for _, _, a in arcs], dtype=float)
+        self._arc_sweep = np.array([a.sweep_deg for _, _, a in arcs], dtype=float)
+
+    @staticmethod
+    def _rows(rows: list[tuple[int, np.ndarray, tuple[float, float]]]
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(robots (k,), their start points (k, 2), their segments' points (k, 2))."""
+        robots = np.array([i for i, _, _ in rows], dtype=int)
+        here = np.array([h for _, h, _ in rows], dtype=float).reshape(-1, 2)
+        to = np.array([p for _, _, p in rows], dtype=float).reshape(-1, 2)
+        return robots, here, to
+
+    def at(self, s: float) -> np.ndarray:
+        """The goals (n, 2) at path fraction ``s`` in [0, 1]."""
+        out = self.base.copy()
+        robots, here, point = self._to
+        if robots.size:  # MoveTo: (1 - s) start + s point
+            out[robots] = (1.0 - s) * here + s * point
+        robots, here, offset = self._by
+        if robots.size:  # MoveBy: start + s offset
+            out[robots] = here + s * offset
+        if self._arc_robots.size:  # Arc: centre + radius (cos a, sin a)
+            a = np.radians(self._arc_start + s * self._arc_sweep)
+            out[self._arc_robots] = self._arc_centres + self._arc_radius[:, None] * np.stack(
+                [np.cos(a), np.sin(a)], axis=-1)
+        for i, path, ends in self.polylines:  # Polyline: constant speed along the path
+            at = np.array([s]) * ends[-1]
+            out[i, 0] = np.interp(at, ends, path[:, 0])[0]
+            out[i, 1] = np.interp(at, ends, path[:, 1])[0]
+        return out
+
+
 @dataclass
 class _Team:
     """The robots pushing one part in a push phase, and what they do now."""
@@ -196,6 +290,7 @@ class _PhaseState:
     began: int                   # control step the phase started
     start: np.ndarray            # goals when it started (n, 2)
     deadline: int                # control step of its deadline
+    paths: PhasePaths            # its path segments from ``start``
     repeats: int = 0
     teams: list[_Team] = field(default_factory=list)
     settled: bool = False
@@ -312,7 +407,8 @@ class Supervisor:
     def _begin(self, index: int, step: int, start: np.ndarray, robots: np.ndarray) -> None:
         phase = self.phases[index]
         control_steps = math.ceil(self._duration(index) / self.per)
-        state = _PhaseState(index, step, start.copy(), step + control_steps)
+        state = _PhaseState(index, step, start.copy(), step + control_steps,
+                            PhasePaths(phase.segments, start))
         if phase.anchored:
             state.teams = self._teams(phase, robots)
         self._state = state
@@ -362,15 +458,7 @@ class Supervisor:
             return goals.copy()
         duration = self._duration(state.index)
         s = 1.0 if not self.last_goal else (duration - 1) / duration
-        return self._path(phase, state.start, s)
-
-    def _path(self, phase: GoalPhase, start: np.ndarray, s: float,
-              only: Sequence[int] | None = None) -> np.ndarray:
-        out = start.copy()
-        for i, spec in enumerate(phase.segments):
-            if spec.anchor is None and (only is None or i in only):
-                out[i] = segment_of(spec).at(start[i], np.array([s]))[0]
-        return out
+        return state.paths.at(s)
 
     def _evaluate(self, step: int, robots: np.ndarray) -> np.ndarray:
         self._robots = robots
@@ -386,9 +474,9 @@ class Supervisor:
                 j = self.per * (step - state.began)
                 duration = self._duration(state.index)
                 if j >= duration:
-                    self._finish(step, "elapsed", self._path(phase, state.start, 1.0))
+                    self._finish(step, "elapsed", state.paths.at(1.0))
                     continue
-                return self._path(phase, state.start, j / duration)
+                return state.paths.at(j / duration)
             goals, finished = self._anchored(step, phase, state, robots)
             if finished is not None:
                 self._finish(step, finished, goals)
@@ -457,7 +545,7 @@ class Supervisor:
         parts = self._plan_poses()
         # robots of this phase that follow no part run its path segments over the deadline
         span = max(state.deadline - state.began, 1)
-        goals = self._path(phase, state.start, min((step - state.began) / span, 1.0))
+        goals = state.paths.at(min((step - state.began) / span, 1.0))
         if state.frozen is not None:
             ok, why = self._met(parts)
             if ok:

@@ -17,7 +17,8 @@ __all__ = [
     "MAX_ITERATIONS", "MAX_LSQ_FLOPS", "MAX_NAME", "MAX_NOISE", "MAX_OBSTACLES", "MAX_PARTS",
     "MAX_PHASES", "MAX_PHYSICS_STEPS_PER_COMMAND", "MAX_PHYSICS_STEPS_PER_RUN",
     "MAX_POLYLINE", "MAX_RIGID_BODY_ID", "MAX_ROBOTS", "MAX_ROBOT_STEPS", "MAX_SAMPLES",
-    "MAX_SEED", "MAX_T_END", "MAX_TEXT", "MAX_TICKS_PER_REV", "MAX_WHEEL_MM", "MAX_WORD",
+    "MAX_SEED", "MAX_SWEEP_RUNS", "MAX_T_END", "MAX_TEXT", "MAX_TICKS_PER_REV",
+    "MAX_WHEEL_MM", "MAX_WORD",
     "MEMORY_LIMIT",
 ]
 
@@ -76,6 +77,10 @@ MAX_TICKS_PER_REV = 65535
 MAX_BAUD = 4_000_000
 #: seed: numpy's generators take any non-negative int; int64 keeps it in every file format.
 MAX_SEED = 2**63 - 1
+#: runs of one sweep (grid points x seeds): its rows are planned in memory (~500 bytes
+#: each; 10^7 rows took 5 GB before the first ran), and 10^6 runs of a one-second scenario
+#: are already 12 days of one core.
+MAX_SWEEP_RUNS = 1_000_000
 #: characters of name (it names files), and of start/goal.text (glyph outlines per letter).
 MAX_NAME = 128
 MAX_WORD = 256

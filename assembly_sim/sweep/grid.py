@@ -28,6 +28,7 @@ from decimal import Decimal, localcontext
 from typing import Any, get_args, get_origin
 
 from .. import ScenarioError
+from ..config.limits import MAX_SWEEP_RUNS
 from ..config.scenario import key_type, takes_words
 from ..config.schema import describe
 from ..config.tomlwrite import toml_text
@@ -188,11 +189,13 @@ def _expand_range(kind: str, args_text: str, where: str) -> list[int | float]:
             if third == 0:
                 raise ScenarioError(f"{where}: range step must not be 0")
             count = max(0, math.ceil((b - a) / third))
+            _check_count(count, where)
             exact = [a + i * third for i in range(count)]
         else:
             if third != third.to_integral_value() or third < 1:
                 raise ScenarioError(f"{where}: {kind}'s count must be a whole number >= 1")
             n = int(third)
+            _check_count(n, where)
             exact = [a + (b - a) * i / (n - 1) for i in range(n - 1)] + [b] if n > 1 else [a]
             if kind == "logspace":
                 if max(abs(e) for e in exact) > 300:
@@ -203,6 +206,13 @@ def _expand_range(kind: str, args_text: str, where: str) -> list[int | float]:
     whole = kind == "range" and all(x == x.to_integral_value() and "." not in str(x)
                                     and "E" not in str(x).upper() for x in args)
     return [int(x) if whole else float(x) for x in exact]
+
+
+def _check_count(count: int, where: str) -> None:
+    """Refuse a range of more values than a sweep may have runs, before building it."""
+    if count > MAX_SWEEP_RUNS:
+        raise ScenarioError(f"{where}: gives {count} values, more than the limit of "
+                            f"{MAX_SWEEP_RUNS} runs of one sweep")
 
 
 def _typed_number(key: str, hint: Any, value: int | float, where: str) -> Any:
@@ -303,13 +313,16 @@ def parse_seeds(text: str | int) -> tuple[int, ...]:
     if not match:
         raise ScenarioError(f"--seeds {raw!r}: expected N (seeds 0..N-1) or A-B (A..B)")
     if match.group(2) is None:
-        n = int(match.group(1))
-        if n < 1:
+        a, b = 0, int(match.group(1)) - 1
+        if b < a:
             raise ScenarioError(f"--seeds {raw}: expected at least 1 seed")
-        return tuple(range(n))
-    a, b = int(match.group(1)), int(match.group(2))
-    if b < a:
-        raise ScenarioError(f"--seeds {raw}: the range is empty (B < A)")
+    else:
+        a, b = int(match.group(1)), int(match.group(2))
+        if b < a:
+            raise ScenarioError(f"--seeds {raw}: the range is empty (B < A)")
+    if b - a + 1 > MAX_SWEEP_RUNS:  # checked before the tuple is built
+        raise ScenarioError(f"--seeds {raw}: {b - a + 1} seeds, more than the limit of "
+                            f"{MAX_SWEEP_RUNS} runs of one sweep")
     return tuple(range(a, b + 1))
 
 

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import math
 import shlex
 import tomllib
 from collections.abc import Sequence
@@ -35,6 +36,7 @@ from typing import Any
 
 from .. import Scenario, ScenarioError
 from ..config.bundled import read_scenario_text
+from ..config.limits import MAX_SWEEP_RUNS
 from ..config.scenario import key_type
 from ..config.schema import value_type_of
 from .grid import (
@@ -132,11 +134,21 @@ class Sweep:
         try:
             sets = tuple((k, typed_value(k, key_type(k, "set"), v, f"set {k}"))
                          for k, v in d["set"].items())
-            return cls(d["scenario"], d["source"], d["scenario_text"], sets,
-                       tuple(Axis.from_dict(a) for a in d["grid"]),
-                       tuple(int(s) for s in d["seeds"]), d.get("description", ""))
+            sweep = cls(d["scenario"], d["source"], d["scenario_text"], sets,
+                        tuple(Axis.from_dict(a) for a in d["grid"]),
+                        tuple(int(s) for s in d["seeds"]), d.get("description", ""))
         except (KeyError, TypeError, AttributeError, ValueError, OverflowError) as err:
             raise ScenarioError(f"sweep.json: the definition is incomplete ({err})") from None
+        check_size(sweep.axes, len(sweep.seeds), "sweep.json")
+        return sweep
+
+
+def check_size(axes: Sequence[Axis], seeds: int, where: str) -> None:
+    """Refuse more than :data:`MAX_SWEEP_RUNS` runs, before any row is planned."""
+    points = math.prod(len(a.values) for a in axes)
+    if points * seeds > MAX_SWEEP_RUNS:
+        raise ScenarioError(f"{where}: {points * seeds} runs ({points} grid points x {seeds} "
+                            f"seeds), more than the limit of {MAX_SWEEP_RUNS} runs of one sweep")
 
 
 def _is_section(key: str) -> bool:
@@ -301,12 +313,13 @@ def build_sweep(
     both = sorted(set(grid_keys) & {k for k, _ in fixed})
     if both:
         raise ScenarioError(f"sweep: {both[0]} is both fixed (--set) and on a --grid axis")
+    chosen = parse_seeds(seeds) if seeds is not None else (file.seeds if file else None)
+    check_size(axes, len(chosen) if chosen else 1, "sweep")  # before each value is loaded
     base = load_scenario(text, source, fixed)
     for axis in axes:
         for value in axis.values:
             where = f"--grid {axis.label}={cell_text(value)}"
             load_scenario(text, where, fixed + tuple((k, value) for k in axis.keys))
-    chosen = parse_seeds(seeds) if seeds is not None else (file.seeds if file else None)
     sweep = Sweep(name, source, text, fixed, axes, chosen or (base.seed,),
                   file.description if file else "")
     return sweep, bool(file and file.keep_runs)

@@ -119,8 +119,15 @@ def is_hexagon_diamond(outline: Sequence[Sequence[float]]) -> bool:
 
 
 def rotational_symmetry(vertices: Any, max_order: int = 12) -> int:
-    """The largest k such that turning the outline by 360/k degrees about its centroid
-    maps it onto itself (1: none).
+    """The largest k <= ``max_order`` such that turning the outline by 360/k degrees about
+    its centroid maps its vertices onto themselves (1: none).
+
+    The one definition of a part's symmetry: the planner aims a part's angle modulo it
+    (``planning.shapes.PartShape.symmetry``, of the outline's convex hull), the assembly
+    metric judges the angle error modulo it (``assembly.targets``) and the goldens record
+    it, so all three agree. 12 is the most a golden file may record
+    (``golden.MAX_SYMMETRY``): a regular 16-gon counts as 8-fold, a 13-gon as 1. A vertex
+    must land within 1e-6 of the outline's size of another one.
 
     >>> rotational_symmetry(DIAMOND), rotational_symmetry([[1, 1], [-1, 1], [-1, -1], [1, -1]])
     (2, 4)
@@ -128,7 +135,8 @@ def rotational_symmetry(vertices: Any, max_order: int = 12) -> int:
     pts = np.asarray(vertices, dtype=float)
     pts = pts - pts.mean(axis=0)
     scale = max(float(np.abs(pts).max()), 1e-12)
-    for k in range(max_order, 1, -1):
+    # k-fold symmetry needs k vertices at least (none is at the centroid of a convex part)
+    for k in range(min(max_order, len(pts)), 1, -1):
         a = 2 * math.pi / k
         rot = pts @ np.array([[math.cos(a), math.sin(a)], [-math.sin(a), math.cos(a)]])
         gaps = np.linalg.norm(rot[:, None, :] - pts[None, :, :], axis=2).min(axis=1)

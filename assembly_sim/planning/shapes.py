@@ -20,9 +20,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..config.geometry import rotational_symmetry
 from .geometry import area_centroid, convex_hull, rotate
 
-__all__ = ["Contact", "PartShape", "contact", "contacts_along", "symmetry_order"]
+__all__ = ["Contact", "PartShape", "contact", "contacts_along"]
 
 
 #: Half-angle of the friction cone a contact force may lean within [deg]: atan(0.2) is
@@ -33,27 +34,6 @@ CORNER_MARGIN = 0.8
 #: Two robots on one face push it only if neither side of the line through the pivot has
 #: less than this fraction of the face.
 FACE_CENTRE = 0.35
-
-
-def symmetry_order(polygon: np.ndarray, tol: float = 1e-6) -> int:
-    """The largest m such that turning ``polygon`` by 2 pi / m about its centroid maps it
-    onto itself (1: no rotational symmetry).
-
-    >>> symmetry_order(np.array([[-5.0, 0.0], [0.0, -2.0], [5.0, 0.0], [0.0, 2.0]]))
-    2
-    >>> symmetry_order(np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]]))
-    4
-    """
-    p = np.asarray(polygon, dtype=float)
-    _, c = area_centroid(p)
-    q = p - c
-    scale = max(float(np.abs(q).max()), 1.0)
-    for m in range(len(p), 1, -1):
-        turned = rotate(q, 2.0 * math.pi / m)
-        d = np.hypot(*(turned[:, None, :] - q[None, :, :]).transpose(2, 0, 1))
-        if np.all(d.min(axis=1) <= tol * scale):
-            return m
-    return 1
 
 
 def _ray_hits(origins: np.ndarray, direction: np.ndarray, polygon: np.ndarray,
@@ -167,7 +147,8 @@ class PartShape:
     ----------
     hull : (h, 2) counter-clockwise convex hull.
     pivot : (2,) centroid of the hull, the point the planner turns the part about.
-    symmetry : rotational symmetry order (2 for a diamond or a rectangle, 4 for a square).
+    symmetry : rotational symmetry order of the hull (2 for a diamond or a rectangle, 4 for
+        a square): ``config.geometry.rotational_symmetry``, as the assembly metric uses.
     radius : largest distance from the pivot to a vertex [length].
     """
 
@@ -183,7 +164,7 @@ class PartShape:
         _, pivot = area_centroid(hull)
         object.__setattr__(self, "hull", hull)
         object.__setattr__(self, "pivot", pivot)
-        object.__setattr__(self, "symmetry", symmetry_order(hull))
+        object.__setattr__(self, "symmetry", rotational_symmetry(hull))
         object.__setattr__(self, "radius", float(np.hypot(*(hull - pivot).T).max()))
 
     # -- poses ----------------------------------------------------------------------------

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from assembly_sim.config.geometry import DIAMOND
+from assembly_sim.config.geometry import DIAMOND, rotational_symmetry
 from assembly_sim.planning.geometry import polygon_distance
-from assembly_sim.planning.shapes import PartShape, symmetry_order
+from assembly_sim.planning.shapes import PartShape
 
 R = 0.6
 SQUARE = np.array([[-2.0, -2.0], [2.0, -2.0], [2.0, 2.0], [-2.0, 2.0]])
@@ -21,7 +21,14 @@ TRIANGLE = np.array([[0.0, 0.0], [4.0, 0.0], [0.0, 4.0]])  # right angle at the 
     ([[math.cos(a), math.sin(a)] for a in (0.1, 0.1 + 2 * math.pi / 3, 0.1 + 4 * math.pi / 3)], 3),
 ])
 def test_symmetry(outline, order):
-    assert symmetry_order(np.array(outline, dtype=float)) == order
+    assert PartShape(np.array(outline, dtype=float)).symmetry == order
+
+
+@pytest.mark.parametrize(("sides", "order"), [(6, 6), (12, 12), (16, 8), (13, 1)])
+def test_the_planner_takes_the_symmetry_the_metric_judges_by(sides, order):
+    a = 0.2 + 2 * math.pi * np.arange(sides) / sides
+    outline = 3.0 * np.stack([np.cos(a), np.sin(a)], axis=-1)
+    assert PartShape(outline).symmetry == rotational_symmetry(outline) == order
 
 
 def test_nearest_angle_uses_the_symmetry():

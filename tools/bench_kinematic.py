@@ -14,7 +14,9 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -23,28 +25,18 @@ from assembly_sim.core.commands import Translate, Turn
 from assembly_sim.goals.formations import word
 from assembly_sim.kinematic.ensemble import KinematicEnsemble, OdometryNoise
 
-ALPHA = 1e-3
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+from bench_kinematic_fast import ALPHA  # noqa: E402
+from bench_kinematic_fast import baseline as _baseline  # noqa: E402
 
 
 def baseline(start, goal, eps, steps, rng):
-    """ApplyControlLaw, transliterated: the straightforward numpy step."""
-    s = np.column_stack([start, np.zeros(len(start))])
-    n, r1, a = len(s), math.pi / 2, ALPHA
-    for _ in range(steps):
-        u2 = r1 - math.sqrt(a * r1**2) * rng.standard_normal(n)
-        s[:, 2] = s[:, 2] + eps * u2
-        u1 = -math.sqrt(a * r1**2) * rng.standard_normal(n)
-        s[:, 0] = s[:, 0] + u1 * eps * np.cos(s[:, 2])
-        s[:, 1] = s[:, 1] + u1 * eps * np.sin(s[:, 2])
-        trans = -np.sum((1 / eps) * ((s[:, 0] - goal[:, 0]) * np.cos(s[:, 2])
-                                     + (s[:, 1] - goal[:, 1]) * np.sin(s[:, 2]))) / n
-        trans = np.sign(trans) * min(20.0, abs(trans))
-        s[:, 2] = s[:, 2] + eps * (-math.sqrt(a * trans**2) * rng.standard_normal(n))
-        u1 = trans - math.sqrt(a * trans**2) * rng.standard_normal(n)
-        s[:, 0] = s[:, 0] + u1 * eps * np.cos(s[:, 2])
-        s[:, 1] = s[:, 1] + u1 * eps * np.sin(s[:, 2])
-        s[:, 2] = s[:, 2] + eps * (-math.sqrt(a * trans**2) * rng.standard_normal(n))
-    return s
+    """ApplyControlLaw, transliterated: the straightforward numpy step (the one of
+    ``tools/bench_kinematic_fast.py``, all four alphas ``ALPHA``), from headings 0."""
+    return _baseline(start[:, 0], start[:, 1], np.zeros(len(start)), eps, goal[:, 0],
+                     goal[:, 1], steps, [ALPHA] * 4, rng)
 
 
 def engine(start, goal, eps, steps, rng, batch=()):

@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
+import sys
 import tomllib
 import types
 import typing
@@ -76,6 +77,7 @@ __all__ = [
     "loads",
     "scenario_table",
     "takes_words",
+    "toml_loads",
     "with_changes",
 ]
 
@@ -507,10 +509,25 @@ def takes_words(hint: Any) -> bool:
         takes_words(arg) for arg in get_args(hint))
 
 
+def toml_loads(text: str) -> dict[str, Any]:
+    """``tomllib.loads``, with every syntax problem a ``TOMLDecodeError``.
+
+    tomllib reads a decimal integer with ``int()``, which raises a plain ``ValueError``
+    beyond ``sys.get_int_max_str_digits()`` digits; that is a bad file, not a bug.
+    """
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError:
+        raise
+    except ValueError:
+        raise tomllib.TOMLDecodeError(f"an integer has more than "
+                                      f"{sys.get_int_max_str_digits()} digits") from None
+
+
 def _parse_value(key: str, text: str, hint: Any) -> Any:
     """A ``--set`` value, typed by its key: TOML syntax, or a bare word for strings."""
     try:
-        return tomllib.loads(f"v = {text}")["v"]
+        return toml_loads(f"v = {text}")["v"]
     except RecursionError:
         raise ScenarioError(f"--set {key}: the value is nested too deeply") from None
     except tomllib.TOMLDecodeError:
@@ -592,7 +609,7 @@ def _plain(value: Any) -> Any:
 def loads(text: str, source: str = "<string>", overrides: Overrides = ()) -> Scenario:
     """Parse scenario TOML ``text``; ``source`` names it in error messages."""
     try:
-        table = tomllib.loads(text)
+        table = toml_loads(text)
     except tomllib.TOMLDecodeError as err:
         raise ScenarioError(f"{source}: not valid TOML: {err}") from None
     except RecursionError:  # tomllib recurses once per level of [ and {

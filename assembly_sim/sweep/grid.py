@@ -29,7 +29,7 @@ from typing import Any, get_args, get_origin
 
 from .. import ScenarioError
 from ..config.limits import MAX_SWEEP_RUNS
-from ..config.scenario import key_type, takes_words
+from ..config.scenario import key_type, takes_words, toml_loads
 from ..config.schema import describe
 from ..config.tomlwrite import toml_text
 
@@ -153,7 +153,7 @@ def typed_value(key: str, hint: Any, text: str, where: str) -> Any:
     if "\n" in text or "\r" in text:
         raise ScenarioError(f"{where}: a value must be on one line")
     try:
-        value = tomllib.loads(f"v = {text}")["v"]
+        value = toml_loads(f"v = {text}")["v"]
     except RecursionError:
         raise ScenarioError(f"{where}: the value is nested too deeply") from None
     except tomllib.TOMLDecodeError:
@@ -330,7 +330,7 @@ def cell_text(value: Any) -> str:
     """``value`` for a results.csv cell: the ``--set`` text, bare words left bare."""
     if isinstance(value, str) and value and value == value.strip() and "\n" not in value:
         try:
-            tomllib.loads(f"v = {value}")
+            toml_loads(f"v = {value}")
         except (tomllib.TOMLDecodeError, RecursionError):
             return value  # --set reads it back as this string
     return toml_text(value)

@@ -37,7 +37,7 @@ from typing import Any
 from .. import Scenario, ScenarioError
 from ..config.bundled import read_scenario_text
 from ..config.limits import MAX_SWEEP_RUNS
-from ..config.scenario import key_type
+from ..config.scenario import key_type, toml_loads
 from ..config.schema import value_type_of
 from .grid import (
     Axis,
@@ -206,7 +206,7 @@ def read_sweep_file(source: str | Path) -> SweepFile:
             text, path, folder = bundled.read_text(encoding="utf-8"), Path(str(source)), None
         else:
             text = path.read_text(encoding="utf-8")
-        table = tomllib.loads(text)
+        table = toml_loads(text)
     except FileNotFoundError:
         raise ScenarioError(f"--sweep {path}: no such sweep file or bundled sweep (see "
                             "scenarios/sweeps/)") from None

@@ -32,6 +32,13 @@ def _sample_polylines(polylines: list[np.ndarray], n: int) -> np.ndarray:
     seg = np.concatenate(segments)  # (m, 2, 2)
     lengths = np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1)
     keep = lengths > 0
+    if not keep.any():
+        # A shape so small (1e-300 wide) that its lengths squared underflow to 0: sample
+        # it scaled up to size 1, then scale the points back (normal sizes skip this).
+        scale = float(np.abs(seg).max())
+        if not 0 < scale < 1e-100 or not math.isfinite(1 / scale):
+            return np.repeat(seg[:1, 0], n, axis=0)  # every vertex the same point
+        return _sample_polylines([p / scale for p in polylines], n) * scale
     seg, lengths = seg[keep], lengths[keep]
     ends = np.cumsum(lengths)
     at = (np.arange(n) + 0.5) * (ends[-1] / n)

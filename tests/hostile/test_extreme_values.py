@@ -1,0 +1,35 @@
+"""Values at the edges of the schema run or are refused, never crash (``tools/soak.py
+--extremes``).
+
+A word or box formation 1e-300 wide is valid (``width > 0``), but its segment lengths
+squared underflow to 0, and ``_sample_polylines`` indexed an empty array: exit 70.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import assembly_sim as a
+from assembly_sim.goals.formations import box, word
+
+
+@pytest.mark.parametrize("size", [1e-300, 5e-324, 1e-160])
+def test_tiny_formations_have_their_points(size: float) -> None:
+    for points in (word("AB", 7, (1.0, 2.0), size), box(7, (1.0, 2.0), size, size)):
+        assert points.shape == (7, 2)
+        assert np.isfinite(points).all()
+        assert np.allclose(points, [1.0, 2.0])
+
+
+def test_tiny_formation_keeps_its_shape() -> None:
+    # the same points as a formation of width 1, scaled (up to rounding)
+    tiny, unit = word("AB", 50, (0.0, 0.0), 1e-300), word("AB", 50, (0.0, 0.0), 1.0)
+    assert np.allclose(tiny / 1e-300, unit, rtol=1e-9, atol=1e-12)
+
+
+def test_run_with_a_tiny_word_goal() -> None:
+    scenario = a.load("thesis/robotics_to_illinois", {
+        "goal.width": 1e-300, "goal.height": 1e-300, "steps": 5, "robots.count": 23})
+    result = a.run(scenario)
+    assert np.isfinite(result.summary["final_error"])

@@ -105,6 +105,18 @@ def _cannot_write(target: Path, err: OSError) -> RunError:
     return RunError(f"{target}: cannot write it ({err.strerror or err})")
 
 
+def _temp_file(target: Path, suffix: str) -> Path:
+    """A new empty file ``.<target name>.<random><suffix>`` beside ``target``; a
+    :class:`RunError` naming ``target`` if it cannot be made."""
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix,
+                                   dir=target.parent)
+    except OSError as err:
+        raise _cannot_write(target, err) from None
+    os.close(fd)
+    return Path(tmp)
+
+
 @contextmanager
 def atomic_path(target: Path, suffix: str = ""):
     """Yield a temporary path next to ``target``; rename it onto ``target`` on success.
@@ -113,13 +125,7 @@ def atomic_path(target: Path, suffix: str = ""):
     naming ``target``; the temporary file is removed whatever happens.
     """
     target = Path(target)
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix + ".part",
-                                   dir=target.parent)
-    except OSError as err:
-        raise _cannot_write(target, err) from None
-    os.close(fd)
-    tmp_path = Path(tmp)
+    tmp_path = _temp_file(target, suffix + ".part")
     try:
         try:
             yield tmp_path
@@ -254,14 +260,9 @@ class Outputs:
         target = Path(target)
         self._parent(target)
         with held_signals():  # made and recorded (for removal) as one step
-            try:
-                fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part" + suffix,
-                                           dir=target.parent)
-            except OSError as err:
-                raise _cannot_write(target, err) from None
-            os.close(fd)
-            self._staged.append((Path(tmp), target, False))
-        return Path(tmp)
+            tmp = _temp_file(target, ".part" + suffix)
+            self._staged.append((tmp, target, False))
+        return tmp
 
     def folder(self, target: str | Path) -> Path:
         """A new empty temporary folder that becomes ``target`` (absent or empty) on commit."""

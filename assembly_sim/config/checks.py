@@ -7,6 +7,7 @@ loads pymunk or pyserial.
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 from functools import partial
 from typing import TYPE_CHECKING
@@ -200,6 +201,29 @@ def _check_targets(s: Scenario, parts: tuple[Part, ...],
                                         "[[targets]] group")
 
 
+def _check_masses(s: Scenario, parts: tuple[Part, ...],
+                  outlines: list[tuple[tuple[float, float], ...]], key: str) -> None:
+    """Every body's mass and moment of inertia are normal floats: tiny valid sizes or
+    densities (5e-324) multiply to 0, which the timing check divided by, or to a
+    subnormal, which chipmunk turned into NaN poses."""
+    tiny = sys.float_info.min  # the smallest normal float, ~2.2e-308
+    p, r = s.physics, s.physics.robot_radius
+    mass = p.robot_density * math.pi * r * r
+    if not (mass >= tiny and mass * r * r / 2 >= tiny):
+        raise ScenarioError(f"physics.robot_radius = {r:g} and physics.robot_density = "
+                            f"{p.robot_density:g} give robots a mass of {mass:g}: too small "
+                            "for the physics engine; make them larger")
+    for i, (part, outline) in enumerate(zip(parts, outlines, strict=True)):
+        area = abs(sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1)
+                       in zip(outline, outline[1:] + outline[:1], strict=True))) / 2
+        density = part.density if part.density is not None else p.part_density
+        size = max(math.hypot(x, y) for x, y in outline)
+        if not (density * area >= tiny and density * area * size * size / 6 >= tiny):
+            raise ScenarioError(f"{key}[{i}]: density {density:g} x area {area:g} gives a "
+                                f"mass of {density * area:g}: too small for the physics "
+                                "engine; make them larger")
+
+
 def check_physics(s: Scenario) -> EngineLoad:
     """Box, parts and timing of a physics scenario; the robots' start check to apply later.
 
@@ -217,6 +241,7 @@ def check_physics(s: Scenario) -> EngineLoad:
     starts = [part.start for part in parts]
     check_parts(p.box, starts, shapes=outlines, key=key)
     _check_targets(s, parts, outlines)
+    _check_masses(s, parts, outlines, key)
     t = physics_timing(s)
     kind, longest = max((("a turn", t.turn_steps), ("a translation", t.translate_steps)),
                         key=lambda kv: kv[1])

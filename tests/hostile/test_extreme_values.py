@@ -33,3 +33,12 @@ def test_run_with_a_tiny_word_goal() -> None:
         "goal.width": 1e-300, "goal.height": 1e-300, "steps": 5, "robots.count": 23})
     result = a.run(scenario)
     assert np.isfinite(result.summary["final_error"])
+
+
+@pytest.mark.parametrize("overrides", [
+    {"physics.robot_radius": 5e-324},   # mass 0: ZeroDivisionError in the timing check
+    {"physics.part_density": 5e-324},   # part mass 0: NaN poses at physics step 18
+])
+def test_massless_bodies_are_refused_at_load(overrides: dict[str, float]) -> None:
+    with pytest.raises(a.ScenarioError, match="mass"):
+        a.load("assembly_hexagon", {"steps": 3, **overrides})

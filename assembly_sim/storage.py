@@ -105,10 +105,13 @@ def _cannot_write(target: Path, err: OSError) -> RunError:
     return RunError(f"{target}: cannot write it ({err.strerror or err})")
 
 
-def _temp_file(target: Path, suffix: str) -> Path:
-    """A new empty file ``.<target name>.<random><suffix>`` beside ``target``; a
-    :class:`RunError` naming ``target`` if it cannot be made."""
+def _temp_file(target: Path, suffix: str, folder: bool = False) -> Path:
+    """A new empty file (or ``folder``) ``.<target name>.<random><suffix>`` beside
+    ``target``; a :class:`RunError` naming ``target`` if it cannot be made."""
     try:
+        if folder:
+            return Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=suffix,
+                                         dir=target.parent))
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix,
                                    dir=target.parent)
     except OSError as err:
@@ -269,13 +272,9 @@ class Outputs:
         target = Path(target)
         self._parent(target)
         with held_signals():
-            try:
-                tmp = tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".part",
-                                       dir=target.parent)
-            except OSError as err:
-                raise _cannot_write(target, err) from None
-            self._staged.append((Path(tmp), target, True))
-        return Path(tmp)
+            tmp = _temp_file(target, ".part", folder=True)
+            self._staged.append((tmp, target, True))
+        return tmp
 
     def scratch(self, near: str | Path) -> Path:
         """A temporary folder beside the folder ``near`` for files to :meth:`adopt`.
@@ -285,11 +284,7 @@ class Outputs:
         near = Path(near)
         self._parent(near)
         with held_signals():
-            try:
-                tmp = Path(tempfile.mkdtemp(prefix=f".{near.name}.", suffix=".part",
-                                            dir=near.parent))
-            except OSError as err:
-                raise _cannot_write(near, err) from None
+            tmp = _temp_file(near, ".part", folder=True)
             self._scratch.append(tmp)
         return tmp
 

@@ -26,7 +26,19 @@ def test_an_output_file_ends_in_its_own_suffix(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["run.mp4"]
 
 
-@pytest.mark.parametrize("make", ["atomic", "outputs"])
+def test_output_folders_and_scratch_are_beside_their_target(tmp_path):
+    with storage.Outputs() as outputs:
+        frames = outputs.folder(tmp_path / "frames")
+        scratch = outputs.scratch(tmp_path / "work")
+        for tmp, name in ((frames, "frames"), (scratch, "work")):
+            assert tmp.is_dir() and tmp.parent == tmp_path
+            assert tmp.name.startswith(f".{name}.") and tmp.name.endswith(".part")
+        (frames / "0.png").write_bytes(b"x")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["frames"]  # scratch removed
+    assert (tmp_path / "frames" / "0.png").exists()
+
+
+@pytest.mark.parametrize("make", ["atomic", "file", "folder", "scratch"])
 def test_a_temporary_that_cannot_be_made_is_a_run_error_naming_the_target(tmp_path, make):
     (tmp_path / "file").write_text("")
     target = tmp_path / "file" / "out.json"  # its "folder" is a file, even root cannot
@@ -36,5 +48,5 @@ def test_a_temporary_that_cannot_be_made_is_a_run_error_naming_the_target(tmp_pa
                 pass
         else:
             with storage.Outputs() as outputs:
-                outputs.file(target)
+                getattr(outputs, make)(target)
     assert [p.name for p in tmp_path.iterdir()] == ["file"]

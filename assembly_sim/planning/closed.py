@@ -15,10 +15,21 @@ The new plan's phases are checked the same way.
 
 Re-plans are functions of the observed poses only, so the same seed re-plans at the same
 steps; every one is recorded in the summary's ``supervisor`` block (its step and why).
+
+The re-planner starts from the first plan's own problem (``scenario.planned_scenario``
+hands over the one cached with the plan) and a copy of its part shapes, so it reuses the
+push searches that plan made (a re-plan asks for most of them again: a part's quality
+table is 360 searches). That is safe because those caches are pure: each is a memo keyed
+by the exact query (direction, radius, count, gap, reach) of a function of the query and
+the part's outline only, and no caller changes what they return; so a re-plan is the
+same whatever they hold, and a sweep worker that runs many seeds on one cached plan gets
+the same results in any order (``tests/planning/test_closed.py`` re-plans on cold
+caches, on the first plan's and on filled ones, in several orders, bit for bit).
 """
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 
 import numpy as np
@@ -57,7 +68,12 @@ class PlanReplanner:
     """
 
     def __init__(self, problem: Problem, plan: Plan, per: int) -> None:
-        self.problem = dataclasses.replace(problem, teams=plan.teams)
+        # The part shapes' push searches (shapes.PartShape, memos of the outline and the
+        # query only) that planned the plan are kept: a re-plan asks for many of them again.
+        # A copy: this run's re-plans add to their own, and ``problem``, which may be cached
+        # with its plan and shared by later runs, keeps only the plan's own searches.
+        parts = copy.deepcopy(problem.parts)
+        self.problem = dataclasses.replace(problem, parts=parts, teams=plan.teams)
         self.per = int(per)
         self.settings = problem.settings
 

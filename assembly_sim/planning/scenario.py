@@ -44,7 +44,9 @@ SETTLE_STEPS = 100
 #: Targets closer than this [length] belong to one group (pushed together at the end).
 GROUP_GAP = 0.5
 
-_CACHE: dict[str, Plan] = {}
+#: plans by their inputs, each with the problem it was planned from (its part shapes hold
+#: the push searches of that plan, for the closed loop's re-plans: planning.closed)
+_CACHE: dict[str, tuple[Problem, Plan]] = {}
 _CACHE_SIZE = 32
 
 
@@ -144,12 +146,16 @@ def _key(problem: Problem) -> str:
 def scenario_plan(scenario: Scenario, outlines: Sequence[Any], starts: Sequence[Any],
                   targets: Targets) -> Plan:
     """The plan for a physics scenario (cached per process by its inputs)."""
-    problem = plan_problem(scenario, outlines, starts, targets)
+    return _planned(plan_problem(scenario, outlines, starts, targets))[1]
+
+
+def _planned(problem: Problem) -> tuple[Problem, Plan]:
+    """The problem the cached plan for ``problem``'s inputs was planned from, and the plan."""
     key = _key(problem)
     if key not in _CACHE:
         if len(_CACHE) >= _CACHE_SIZE:
             _CACHE.pop(next(iter(_CACHE)))
-        _CACHE[key] = plan_assembly(problem)
+        _CACHE[key] = (problem, plan_assembly(problem))
     return _CACHE[key]
 
 
@@ -161,7 +167,7 @@ def planned_scenario(scenario: Scenario, outlines: Sequence[Any], starts: Sequen
     ``steps = "check"``: a scenario shorter than the plan plus :data:`SETTLE_STEPS` is a
     one-line error naming the steps it needs; ``"fit"``: ``steps`` becomes at least that.
     """
-    plan = scenario_plan(scenario, outlines, starts, targets)
+    problem, plan = _planned(plan_problem(scenario, outlines, starts, targets))
     per = scenario.physics.goal_steps_per_control_step
     need = plan.steps + SETTLE_STEPS
     if steps == "check" and scenario.steps < need:
@@ -181,8 +187,9 @@ def planned_scenario(scenario: Scenario, outlines: Sequence[Any], starts: Sequen
         return out
     # closed loop: the same phases, checked against the plan and re-planned by the
     # supervisor (planning.closed); they are objects, not scenario text, so they are put
-    # in after the scenario's checks, which they passed as the open-loop phases
-    problem = plan_problem(scenario, outlines, starts, targets)
+    # in after the scenario's checks, which they passed as the open-loop phases; the
+    # re-planner starts from the plan's own problem (equal inputs), whose push searches
+    # are done
     checked = checked_phases(plan, per, PlanReplanner(problem, plan, per))
     return dataclasses.replace(out, goal=dataclasses.replace(out.goal, phases=checked))
 

@@ -122,3 +122,58 @@ def test_the_square_that_jams_open_loop_is_re_planned_and_assembles():
     assert report["replans"] >= 1
     assert "turn part 1" in report["events"][0]["reason"]
     assert result.summary["assembly"]["success"]
+
+
+def test_re_plans_are_the_same_whatever_the_push_searches_hold():
+    """The re-planner reuses the first plan's push searches (``PartShape`` caches): a
+    re-plan is the same bit for bit on cold caches, on the first plan's, and on caches
+    filled by other re-plans in any order (a sweep worker runs many seeds on one cached
+    plan); the first problem's caches stay as the plan left them."""
+    import numpy as np
+
+    from assembly_sim.plan_command import plan_inputs
+    from assembly_sim.planning import scenario as planned
+    from assembly_sim.planning.closed import PlanReplanner
+    from assembly_sim.planning.planner import plan_assembly
+
+    scenario = loads(closed())
+    inputs = plan_inputs(scenario)
+    first = planned.plan_problem(scenario, *inputs)
+    plan = plan_assembly(first)
+    searched = dict(first.parts[0].shape._pushes)
+    assert searched  # the plan searched pushes: there is something to reuse
+    per = scenario.physics.goal_steps_per_control_step
+    start = np.array(first.parts[0].start)
+    # observed poses a re-plan starts from: the part shoved, turned; the robots where
+    # the plan started them
+    shoved = [start[None] + [[3.0, 4.0, 0.0]], start[None] + [[-2.0, 1.5, 0.6]],
+              start[None] + [[0.5, -3.0, -1.1]]]
+    robots = np.asarray(first.robots, float)
+
+    def replan(replanner: PlanReplanner, k: int) -> bytes:
+        begin, phases = replanner.replan(shoved[k], robots)
+        return begin.tobytes() + repr(phases).encode()
+
+    def cold() -> PlanReplanner:  # a new problem of the same inputs: no searches cached
+        return PlanReplanner(planned.plan_problem(scenario, *inputs), plan, per)
+
+    alone = [replan(cold(), k) for k in range(len(shoved))]
+    assert len(set(alone)) == len(shoved)  # three different re-plans
+    warm = PlanReplanner(first, plan, per)
+    assert warm.problem.parts[0].shape is not first.parts[0].shape
+    assert [replan(warm, k) for k in (2, 0, 1, 0, 2)] == [alone[k] for k in (2, 0, 1, 0, 2)]
+    again = PlanReplanner(first, plan, per)
+    assert [replan(again, k) for k in (1, 2, 0)] == [alone[k] for k in (1, 2, 0)]
+    # the re-plans added to their own copies, not to the first problem's searches
+    assert first.parts[0].shape._pushes.keys() == searched.keys()
+    assert len(warm.problem.parts[0].shape._pushes) > len(searched)
+    # planned_scenario hands the re-planner the cached plan's own problem (no second one)
+    planned._CACHE.clear()
+    checked = planned.planned_scenario(scenario, *inputs).goal.phases
+    cached_problem, cached_plan = next(iter(planned._CACHE.values()))
+    replanner = checked[0].replanner
+    assert isinstance(replanner, PlanReplanner)
+    assert replanner.problem.robots is cached_problem.robots
+    assert replanner.problem.teams == cached_plan.teams
+    assert replanner.problem.parts[0].shape._pushes.keys() == \
+        cached_problem.parts[0].shape._pushes.keys()

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from .. import ScenarioError
+from ..storage import read_history
 from .grid import cell_text
 from .results import read_sweep_json
 from .spec import Sweep
@@ -61,6 +62,45 @@ def _summary(stats: dict[str, Any] | None) -> tuple[float, float, float]:
     if "rate" in stats:
         return stats["rate"], stats["wilson_low"], stats["wilson_high"]
     return stats["median"], stats["q1"], stats["q3"]
+
+
+#: statistics of one point's metric that the panels read (a rate or quantiles)
+_STATS = ("n", "rate", "wilson_low", "wilson_high", "median", "q1", "q3")
+
+
+def _checked_points(path: Path, data: dict[str, Any], sweep: Sweep) -> list[dict[str, Any]]:
+    """sweep.json's points, one per grid point with the fields drawn, or a one-line
+    :class:`ScenarioError` (the file may have been edited or damaged)."""
+    points = data.get("points")
+    expected = math.prod(len(a.values) for a in sweep.axes)
+    if not isinstance(points, list) or len(points) != expected:
+        raise ScenarioError(f"{path}: points: expected a list of {expected} grid points")
+    for key in ("finished", "runs"):
+        if not isinstance(data.get(key), int) or isinstance(data.get(key), bool):
+            raise ScenarioError(f"{path}: {key}: expected a whole number")
+    for i, point in enumerate(points):
+        where = f"{path}: points[{i}]"
+        if not (isinstance(point, dict) and isinstance(point.get("point"), dict)
+                and isinstance(point.get("metrics"), dict)):
+            raise ScenarioError(f"{where}: expected an object with point and metrics objects")
+        for axis in sweep.axes:
+            if axis.keys[0] not in point["point"]:
+                raise ScenarioError(f"{where}.point: no {axis.keys[0]}")
+        for name, stats in point["metrics"].items():
+            if stats is None:
+                continue
+            if not isinstance(stats, dict) or not all(
+                    stats.get(k) is None or _is_real(stats[k]) for k in _STATS):
+                raise ScenarioError(f"{where}.metrics.{name}: expected an object of "
+                                    f"numbers ({', '.join(_STATS)})")
+            wanted = ("wilson_low", "wilson_high") if "rate" in stats else ("median", "q1", "q3")
+            if stats.get("n") and any(k not in stats for k in wanted):
+                raise ScenarioError(f"{where}.metrics.{name}: no {', '.join(wanted)}")
+    return points
+
+
+def _is_real(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
 def _pick_metric(points: list[dict[str, Any]], metric: str | None) -> str:
@@ -121,12 +161,15 @@ def _curves(sweep_dir: Path, sweep: Sweep, points: list[dict[str, Any]]) -> list
             path = runs / f"{i:06d}" / "history.npz"
             if not path.is_file():
                 continue
-            with np.load(path) as h:
-                # the thesis' figures plot the mean squared distance of discrete runs,
-                # the mean distance over time of continuous ones
-                key = "mean_distance" if "error_time" in h.files else "mean_squared_distance"
-                x = h["error_time"] if "error_time" in h.files else h["error_step"]
-                curves.append(h[key])
+            h = read_history(path.parent)  # checked: a one-line error if damaged
+            # the thesis' figures plot the mean squared distance of discrete runs,
+            # the mean distance over time of continuous ones
+            key = "mean_distance" if "error_time" in h else "mean_squared_distance"
+            x_key = "error_time" if "error_time" in h else "error_step"
+            if key not in h or x_key not in h:
+                raise ScenarioError(f"{path}: no error curve ({x_key}, {key})")
+            x = h[x_key]
+            curves.append(h[key])
         if not curves or any(len(c) != len(curves[0]) for c in curves):
             continue
         label = _label(sweep, point["point"]) or "run"
@@ -151,7 +194,7 @@ def plot_sweep(sweep_dir: str | Path, out_path: str | Path, metric: str | None =
     if data is None:
         raise ScenarioError(f"plot: {sweep_dir} has no sweep.json; is it a sweep's --out?")
     sweep = Sweep.from_definition(data["definition"])
-    points = data["points"]
+    points = _checked_points(sweep_dir / "sweep.json", data, sweep)
     name = _pick_metric(points, metric)
     curves = _curves(sweep_dir, sweep, points)
     panels = max(1, len(sweep.axes)) + (1 if curves else 0)

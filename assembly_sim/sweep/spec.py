@@ -134,6 +134,9 @@ class Sweep:
         try:
             sets = tuple((k, typed_value(k, key_type(k, "set"), v, f"set {k}"))
                          for k, v in d["set"].items())
+            for axis in d["grid"]:
+                for key in axis["keys"]:
+                    key_type(key, "sweep.json: grid")  # a schema key (a string)
             sweep = cls(d["scenario"], d["source"], d["scenario_text"], sets,
                         tuple(Axis.from_dict(a) for a in d["grid"]),
                         tuple(int(s) for s in d["seeds"]), d.get("description", ""))

@@ -20,14 +20,12 @@ import json
 import math
 import os
 import shutil
-import signal
 import stat
 import struct
 import tempfile
-import threading
 import zipfile
 import zlib
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -36,6 +34,7 @@ import numpy as np
 
 from .core.errors import RunError, ScenarioError
 from .core.results import Result
+from .core.signals import held_signals
 from .runtime.summary import PER_ROBOT_KEYS
 
 __all__ = [
@@ -61,44 +60,6 @@ def shareable(path: Path) -> None:
     mask = os.umask(0)
     os.umask(mask)
     os.chmod(path, (0o777 if Path(path).is_dir() else 0o666) & ~mask)
-
-
-@contextmanager
-def held_signals() -> Iterator[None]:
-    """Hold SIGINT and SIGTERM back for the block; they take effect right after it.
-
-    For the few steps that must not be cut in two: creating a temporary *and* recording
-    it for removal, renaming a set into place, or a library write (``np.savez``) that
-    leaves an unusable object behind when an exception interrupts it. A signal that
-    arrives meanwhile is recorded by a stand-in handler and, after the block, passed to
-    the handler that was in place (the CLI's raises :class:`KeyboardInterrupt`). Blocking
-    the signal with ``pthread_sigmask`` would not do: it masks one thread, and the kernel
-    then hands the signal to another (numpy's BLAS threads). Outside the main thread,
-    where Python runs no signal handlers, the block runs as is.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    pending: list[int] = []
-
-    def defer(signum: int, frame: Any) -> None:
-        pending.append(signum)
-
-    previous: dict[int, Any] = {}
-    for watched in (signal.SIGINT, signal.SIGTERM):
-        if signal.getsignal(watched) is not signal.SIG_IGN:
-            previous[watched] = signal.signal(watched, defer)
-    try:
-        yield
-    finally:
-        for number, old in previous.items():
-            signal.signal(number, old)
-        if pending:
-            signum, handler = pending[0], previous[pending[0]]
-            if callable(handler):
-                handler(signum, None)
-            elif handler in (signal.SIG_DFL, None):  # the default action (terminate)
-                os.kill(os.getpid(), signum)
 
 
 def _cannot_write(target: Path, err: OSError) -> RunError:

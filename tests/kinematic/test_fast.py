@@ -312,3 +312,30 @@ def test_the_stream_is_pinned():
     r = run_steps(x, y, th, eps, eps, gx, gy, 30, saturation=20.0,
                   alphas=(1e-3, 2e-3, 3e-3, 4e-3), seed=5)
     assert (float(r.x[7]), float(r.theta[19])) == (262.01381279221795, 79.01833809154161)
+
+
+def test_a_signal_during_the_kernel_call_is_not_lost(monkeypatch) -> None:
+    """numba's compiler calls back into Python (llvmlite's object cache), where the
+    exception a SIGINT handler raises is printed and dropped; the kernel call holds the
+    signal until it returns, so the interrupt still ends the run."""
+    import ctypes
+    import signal
+
+    from assembly_sim.kinematic.fast import kernel
+
+    @ctypes.CFUNCTYPE(None)
+    def callback() -> None:  # a C library calling back into Python, as llvmlite does
+        signal.raise_signal(signal.SIGINT)
+        sum(range(1000))  # Python runs the handler here, inside the callback
+
+    def compiling_kernel(*args) -> None:
+        callback()
+
+    monkeypatch.setattr(kernel, "run_one", compiling_kernel)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            run_steps(np.zeros(3), np.zeros(3), np.zeros(3), np.ones(3), np.ones(3),
+                      np.ones(3), np.ones(3), 5, threads=1)
+    finally:
+        signal.signal(signal.SIGINT, previous)

@@ -20,6 +20,8 @@ from typing import Any
 
 import numpy as np
 
+from ...core.signals import held_signals
+
 __all__ = ["FastRun", "run_steps", "seed_key"]
 
 
@@ -199,16 +201,30 @@ def run_steps(
     sign = -1.0 if dispersion else 1.0
     common = (float(turn), float(saturation), low, sign, first_step, steps, rec_idx, pose_idx)
 
-    if threads == 1:
-        for b in range(batch):  # the same bits as run_batch's row b
+    # numba's compiler (or its cache loader) calls back into Python, where an exception a
+    # signal handler raises is printed and dropped: a Ctrl-C then would be lost and the run
+    # go on. The compiled loop itself never runs Python, so holding the signal until the
+    # kernel returns delays no interrupt.
+    with held_signals():
+        if threads == 1:
+            for b in range(batch):  # the same bits as run_batch's row b
 
-            def row(a: np.ndarray, b: int = b) -> np.ndarray:
-                return a[0] if a.shape[0] == 1 else a[b]
+                def row(a: np.ndarray, b: int = b) -> np.ndarray:
+                    return a[0] if a.shape[0] == 1 else a[b]
 
-            run_one(xs[b], ys[b], ths[b], row(eps_r), row(w), row(gx), row(gy), keys[b], al[b],
-                    *common, u[b], md[b], msd[b], lv[b], px[b], py[b], pth[b])
-        return _result(batched, [xs, ys, ths, u, md, msd, lv, px, py, pth], rec_step, pose_step)
+                run_one(xs[b], ys[b], ths[b], row(eps_r), row(w), row(gx), row(gy), keys[b],
+                        al[b], *common, u[b], md[b], msd[b], lv[b], px[b], py[b], pth[b])
+        else:
+            _threaded(threads, batch, n, wide_min, run_batch, run_one, run_wide,
+                      (xs, ys, ths, eps_r, w, gx, gy, keys, al), common,
+                      (u, md, msd, lv, px, py, pth))
+    return _result(batched, [xs, ys, ths, u, md, msd, lv, px, py, pth], rec_step, pose_step)
 
+
+def _threaded(threads: int | None, batch: int, n: int, wide_min: int, run_batch: Any,
+              run_one: Any, run_wide: Any, inputs: tuple[np.ndarray, ...], common: tuple,
+              outputs: tuple[np.ndarray, ...]) -> None:
+    """The kernel call with numba's thread count set to ``threads`` for it (None: as is)."""
     import numba
 
     before = numba.get_num_threads()
@@ -216,15 +232,12 @@ def run_steps(
         numba.set_num_threads(int(threads))
     try:
         if batch > 1:
-            run_batch(xs, ys, ths, eps_r, w, gx, gy, keys, al, *common, u, md, msd, lv,
-                      px, py, pth)
+            run_batch(*inputs, *common, *outputs)
         else:
             fn = run_wide if (n >= wide_min and numba.get_num_threads() > 1) else run_one
-            fn(xs[0], ys[0], ths[0], eps_r[0], w[0], gx[0], gy[0], keys[0], al[0], *common,
-               u[0], md[0], msd[0], lv[0], px[0], py[0], pth[0])
+            fn(*(a[0] for a in inputs), *common, *(a[0] for a in outputs))
     finally:
         numba.set_num_threads(before)
-    return _result(batched, [xs, ys, ths, u, md, msd, lv, px, py, pth], rec_step, pose_step)
 
 
 def _result(batched: bool, out: list[np.ndarray], rec_step: np.ndarray,

@@ -3,7 +3,9 @@
 Every number a reader sees in ``README.md`` and ``docs/*.md`` comes from here: the pages
 are rendered from ``docs/src/*.md`` templates, whose ``{{ key }}`` or ``{{ key | fmt }}``
 placeholders are filled from ``docs/numbers.json``; that file records, per section, when
-and on what machine it was measured. Nothing is typed in by hand.
+and on what machine it was measured. Nothing is typed in by hand. ``{{ schema.reference }}``
+and ``{{ schema.<section> }}`` are the scenario key reference, generated from the schema
+(``tools/_scenario_keys.py``).
 
     python tools/docs_numbers.py measure [SECTION ...]   # re-measure (all by default)
     python tools/docs_numbers.py render                  # write README.md and docs/*.md
@@ -35,6 +37,7 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))  # also when imported from a file (tests/test_docs.py)
 
+import _scenario_keys  # noqa: E402
 from _sweeps import noise_levels, success  # noqa: E402
 from _timing import checkout_env  # noqa: E402
 
@@ -317,6 +320,8 @@ def fill(template: str, numbers: dict[str, Any], name: str) -> tuple[str, set[st
 
     def one(match: re.Match[str]) -> str:
         key, fmt = match.group(1), match.group(2)
+        if key.startswith("schema."):  # the key reference, from the schema (no number)
+            return _scenario_keys.render(key.partition(".")[2]).rstrip("\n")
         try:
             value = lookup(numbers, key)
         except (KeyError, IndexError, ValueError, TypeError):

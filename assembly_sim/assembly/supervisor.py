@@ -71,7 +71,7 @@ from .checks import CheckedPhase
 from .poses import pose_distance, to_world, wrap
 from .targets import Targets
 
-__all__ = ["PhasePaths", "Route", "Supervisor"]
+__all__ = ["Route", "Supervisor"]
 
 
 class Route:

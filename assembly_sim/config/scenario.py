@@ -43,7 +43,7 @@ from .schema import (
     parse,
     value_type_of,
 )
-from .validation import check_scenario
+from .validation import check_effect, check_scenario
 
 if TYPE_CHECKING:
     import argparse
@@ -566,8 +566,9 @@ def _assign(table: dict[str, Any], key: str, value: Any, origin: str) -> None:
     node[leaf] = value
 
 
-def apply_override(table: dict[str, Any], assignment: str) -> None:
-    """Apply one ``KEY=VALUE`` string (the CLI's ``--set``) to a raw scenario table."""
+def apply_override(table: dict[str, Any], assignment: str) -> str:
+    """Apply one ``KEY=VALUE`` string (the CLI's ``--set``) to a raw scenario table; return
+    the key."""
     key, sep, text = assignment.partition("=")
     key = key.strip()
     if any(c != "\t" and unicodedata.category(c) == "Cc" for c in assignment):
@@ -578,23 +579,24 @@ def apply_override(table: dict[str, Any], assignment: str) -> None:
         raise ScenarioError(f"--set {assignment!r}: expected KEY=VALUE, e.g. robots.count=60")
     hint = key_type(key, "--set")
     _assign(table, key, _parse_value(key, text.strip(), hint), "--set")
+    return key
 
 
 #: Overrides: a mapping of dotted keys to typed values, or the CLI's ``KEY=VALUE`` strings.
 Overrides = Mapping[str, Any] | Sequence[str]
 
 
-def apply_overrides(table: dict[str, Any], overrides: Overrides) -> None:
-    """Apply ``overrides`` to a raw scenario table, in place (validated when parsed)."""
+def apply_overrides(table: dict[str, Any], overrides: Overrides) -> list[str]:
+    """Apply ``overrides`` to a raw scenario table, in place (validated when parsed);
+    return the dotted keys they set."""
     if isinstance(overrides, Mapping):
         for key, value in overrides.items():
             key_type(key, "override")
             _assign(table, key, _plain(value), "override")
-        return
+        return list(overrides)
     if isinstance(overrides, str):
         overrides = (overrides,)
-    for assignment in overrides:
-        apply_override(table, assignment)
+    return [apply_override(table, assignment) for assignment in overrides]
 
 
 def _plain(value: Any) -> Any:
@@ -606,8 +608,8 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def loads(text: str, source: str = "<string>", overrides: Overrides = ()) -> Scenario:
-    """Parse scenario TOML ``text``; ``source`` names it in error messages."""
+def _raw_table(text: str, source: str, overrides: Overrides) -> tuple[dict[str, Any], list[str]]:
+    """The scenario file's table with ``overrides`` applied, and the keys they set."""
     try:
         table = toml_loads(text)
     except tomllib.TOMLDecodeError as err:
@@ -615,11 +617,53 @@ def loads(text: str, source: str = "<string>", overrides: Overrides = ()) -> Sce
     except RecursionError:  # tomllib recurses once per level of [ and {
         raise ScenarioError(f"{source}: not valid TOML: arrays or tables nested too deeply")\
             from None
-    apply_overrides(table, overrides)
+    return table, apply_overrides(table, overrides)
+
+
+def _build(table: dict[str, Any], source: str, overridden: Sequence[str]) -> Scenario:
+    """Parse a raw table; then every key it sets must have an effect (``check_effect``)."""
     try:
-        return parse(Scenario, table, source)
+        scenario: Scenario = parse(Scenario, table, source)
     except RecursionError:
         raise ScenarioError(f"{source}: values nested too deeply") from None
+    try:
+        check_effect(scenario, given_keys(table), overridden)
+    except ScenarioError as err:
+        raise ScenarioError(f"{source}: {err}") from None
+    return scenario
+
+
+def loads(text: str, source: str = "<string>", overrides: Overrides = ()) -> Scenario:
+    """Parse scenario TOML ``text``; ``source`` names it in error messages.
+
+    Every key the text or ``overrides`` set must have an effect on the scenario (a
+    one-line ``ScenarioError`` otherwise, ``config.validation.EFFECTS``); defaults are
+    never checked.
+    """
+    table, overridden = _raw_table(text, source, overrides)
+    return _build(table, source, overridden)
+
+
+def given_keys(table: Mapping[str, Any], cls: type | None = None,
+               prefix: str = "") -> list[str]:
+    """The dotted keys a raw scenario table sets, in order: sections are walked into,
+    anything else (a value, a list of tables such as ``[[parts]]``) is one key.
+
+    >>> given_keys({"seed": 1, "robots": {"count": 3}, "obstacles": [{"x": 0}]})
+    ['seed', 'robots.count', 'obstacles']
+    """
+    from .schema import _hints, _section_hint
+
+    hints = _hints(cls or Scenario)
+    keys: list[str] = []
+    for name, value in table.items():
+        full = f"{prefix}{name}"
+        section = _section_hint(hints.get(name))
+        if section is not None and isinstance(value, Mapping):
+            keys.extend(given_keys(value, section, f"{full}."))
+        else:
+            keys.append(full)
+    return keys
 
 
 def load(source: str | Path, overrides: Overrides = ()) -> Scenario:
@@ -656,12 +700,17 @@ def load_command_line(source: str | Path, sets: Sequence[str] | None = None,
     option in ``given`` (``"--steps"``, ``"view"``, ...) that does not apply to the
     scenario's engine is a one-line ``ScenarioError`` (:func:`core.registry.check_options`).
     """
+    from .bundled import read_scenario_text
+
     overrides = list(sets or ())
     overrides += [f"{key}={value}" for key, value in (("seed", seed), ("steps", steps))
                   if value is not None]
-    scenario = load(source, tuple(overrides))
-    check_options(scenario.engine, given)
-    return scenario
+    text, origin = read_scenario_text(source)
+    table, overridden = _raw_table(text, origin, tuple(overrides))
+    # the option's own message (e.g. --steps on the continuous engine) before the keys'
+    engine = table.get("engine", DEFAULT_ENGINE)
+    check_options(engine if isinstance(engine, str) else DEFAULT_ENGINE, given)
+    return _build(table, origin, overridden)
 
 
 def _table_value(value: Any, json_safe: bool) -> Any:

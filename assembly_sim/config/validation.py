@@ -10,8 +10,11 @@ silently ignored.
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from typing import TYPE_CHECKING
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 from ..core import registry
 from ..core.errors import ScenarioError
@@ -20,7 +23,8 @@ from .budget import EngineLoad, check_budget
 if TYPE_CHECKING:
     from .scenario import Scenario
 
-__all__ = ["check_scenario", "engine_load", "engines_supporting", "features_used"]
+__all__ = ["EFFECTS", "Effect", "check_effect", "check_scenario", "engine_load",
+           "engines_supporting", "features_used"]
 
 
 def engines_supporting(feature: str) -> list[str]:
@@ -150,3 +154,156 @@ def check_scenario(s: Scenario) -> None:
     _check_calibration(s)
     _check_path(s)
     check_budget(s, engine_load(s))
+
+
+# -- keys that have no effect ------------------------------------------------------------
+#
+# A key the user set (in the file, by --set or by a sweep's grid) that this scenario never
+# reads is bad input, not a silent no-op. Each rule says, for the keys it covers, when they
+# count; the first rule whose condition fails is the error. Defaults are never checked.
+
+_SHAPES_USING = {
+    "text": ("word",),
+    "width": ("word", "line", "box", "grid"),
+    "height": ("box", "grid"),
+    "radius": ("circle",),
+    "angle": ("line",),
+    "points": ("points", "trajectory"),
+    "center": ("word", "line", "box", "circle", "grid", "point"),
+}
+
+
+@dataclass(frozen=True)
+class Effect:
+    """When the keys ``keys`` (dotted names; ``"section.*"``: every key of a section) have
+    an effect: ``counts(s)`` is true. Otherwise ``why(s)`` says why not and ``fix(s)``
+    what would make them count."""
+
+    keys: tuple[str, ...]
+    counts: Callable[[Scenario], bool]
+    why: Callable[[Scenario], str]
+    fix: Callable[[Scenario], str]
+    #: the keys ``counts`` reads: a file's key that an override of one of them made dead
+    #: is not an error (``--set start.shape=circle`` on a file with ``start.text``)
+    decided_by: tuple[str, ...] = ("engine",)
+
+
+def _engine_is(name: str, has: str) -> Effect:
+    """A section read by engine ``name`` alone."""
+    return Effect((f"{name}.*",), lambda s: s.engine == name,
+                  lambda s: f"engine = {_text(s.engine)} has {has}",
+                  lambda s: f"use engine = {_text(name)}")
+
+
+def _shape_rule(formation: str, key: str) -> Effect:
+    shapes = _SHAPES_USING[key]
+
+    def counts(s: Scenario) -> bool:
+        f = getattr(s, formation)
+        # polar headings measure each robot's angle about the centre, whatever the shape
+        return f.shape in shapes or (key == "center" and formation == "start"
+                                     and f.headings == "polar")
+
+    return Effect(
+        (f"{formation}.{key}",), counts,
+        lambda s: f"{formation}.shape = {_text(getattr(s, formation).shape)} has no {key}",
+        lambda s: f"use {formation}.shape = " + " or ".join(_text(x) for x in shapes),
+        (f"{formation}.shape", f"{formation}.headings"))
+
+
+def _closed_loop(s: Scenario) -> bool:
+    return s.engine == "physics" and (
+        s.goal.plan == "closed" or any(phase.closed_loop for phase in s.goal.phases))
+
+
+#: The one table of which keys count when (README: "keys are never silently ignored").
+EFFECTS: tuple[Effect, ...] = (
+    _engine_is("physics", "no physics"),
+    Effect(("hardware.*",), lambda s: s.engine == registry.HARDWARE_ENGINE,
+           lambda s: f"engine = {_text(s.engine)} drives no Segbots",
+           lambda s: f"use engine = {_text(registry.HARDWARE_ENGINE)}"),
+    _engine_is("continuous", "no continuous-time solver"),
+    Effect(("kinematic.*",), lambda s: s.engine == "discrete",
+           lambda s: f"engine = {_text(s.engine)} is not the discrete kinematic engine",
+           lambda s: 'use engine = "discrete"'),
+    Effect(("noise.*",), lambda s: "noise" in registry.engine(s.engine).features,
+           lambda s: f"engine = {_text(s.engine)} has no odometry noise",
+           lambda s: 'use engine = "discrete"'),
+    Effect(("steps", "record.error_samples", "control.turn", "calibration.initial"),
+           lambda s: s.engine != "continuous",
+           lambda s: 'engine = "continuous" integrates one control law from t = 0 to '
+                     "continuous.t_end",
+           lambda s: "set continuous.t_end and continuous.samples instead"),
+    Effect(("hardware.slip", "hardware.mocap_noise", "hardware.heading_noise"),
+           lambda s: s.hardware.emulate,
+           lambda s: "hardware.emulate = false drives real robots",
+           lambda s: "set hardware.emulate = true", ("engine", "hardware.emulate")),
+    Effect(("avoidance.*",), lambda s: bool(s.obstacles),
+           lambda s: "there are no [[obstacles]]",
+           lambda s: "add [[obstacles]]", ("obstacles",)),
+    Effect(("calibration.gain", "calibration.max_distance"), lambda s: s.calibration.enabled,
+           lambda s: "calibration.enabled = false",
+           lambda s: "set calibration.enabled = true", ("calibration.enabled",)),
+    Effect(("supervisor.*",), _closed_loop,
+           lambda s: "no goal phase runs closed loop",
+           lambda s: 'use engine = "physics" with goal.plan = "closed" or anchored goal '
+                     "segments", ("engine", "goal.plan", "goal.phases", "goal.shape")),
+    Effect(("robots.delta",),
+           lambda s: s.robots.epsilon is None or (s.engine == "physics"
+                                                  and s.physics.wait_factor is None),
+           lambda s: "robots.epsilon lists every robot's eps",
+           lambda s: "remove robots.epsilon",
+           ("robots.epsilon", "engine", "physics.wait_factor")),
+    Effect(("start.heading",), lambda s: s.start.headings == "constant",
+           lambda s: f"start.headings = {_text(s.start.headings)}",
+           lambda s: 'use start.headings = "constant"', ("start.headings",)),
+    Effect(("goal.heading", "goal.headings"), lambda s: False,
+           lambda s: "goals are positions; headings are for the start",
+           lambda s: "set start.heading / start.headings instead", ()),
+    *(_shape_rule(formation, key) for formation in ("start", "goal") for key in _SHAPES_USING),
+)
+
+
+def _text(value: Any) -> str:
+    """``value`` as TOML writes it (``true``, ``"word"``), for messages."""
+    from .tomlwrite import toml_text
+
+    try:
+        text = toml_text(value)
+    except TypeError:
+        text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _covers(rule: Effect, key: str) -> bool:
+    return any(key == k or (k.endswith(".*") and key.startswith(k[:-1])) for k in rule.keys)
+
+
+def _value(s: Scenario, key: str) -> Any:
+    value: Any = s
+    for part in key.split("."):
+        value = getattr(value, part)
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return "{...}"
+    return value
+
+
+def check_effect(s: Scenario, given: Iterable[str], overridden: Iterable[str] = ()) -> None:
+    """Refuse, in one line, the first key in ``given`` (dotted keys the user set) that has
+    no effect on scenario ``s`` (:data:`EFFECTS`).
+
+    ``overridden`` are the keys of ``given`` set by overrides (``--set``, a sweep's grid):
+    those are always checked; a key of the file itself is let through when an override
+    of a key that decides its rule made it dead, since no option can remove a file's key.
+    """
+    overrides = set(overridden)
+    for key in given:
+        for rule in EFFECTS:
+            if not _covers(rule, key) or rule.counts(s):
+                continue
+            if key not in overrides and overrides.intersection(rule.decided_by):
+                continue
+            value = _value(s, key)
+            shown = value if value == "{...}" else _text(value)
+            raise ScenarioError(f"{key} = {shown} has no effect: {rule.why(s)}; "
+                                f"{rule.fix(s)} or remove the key")

@@ -30,7 +30,7 @@ def test_tiny_formation_keeps_its_shape() -> None:
 
 def test_run_with_a_tiny_word_goal() -> None:
     scenario = a.load("thesis/robotics_to_illinois", {
-        "goal.width": 1e-300, "goal.height": 1e-300, "steps": 5, "robots.count": 23})
+        "goal.width": 1e-300, "steps": 5, "robots.count": 23})
     result = a.run(scenario)
     assert np.isfinite(result.summary["final_error"])
 

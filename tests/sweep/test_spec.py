@@ -94,7 +94,7 @@ def test_bad_sweep_files_are_one_line(tmp_path, text, problem):
 
 
 def test_definition_round_trips_for_resume():
-    sweep, _ = build_sweep("thesis/obstacles", ["physics.box=[-40,0,40,80],[-60,0,60,80]",
+    sweep, _ = build_sweep("thesis/obstacles", ["start.center=[0,40],[10,40]",
                                                  "noise.alpha1=logspace(-3,-1,3)"], "2",
                            ["start.text=ROBOT"])
     back = Sweep.from_definition(sweep.definition())

@@ -26,6 +26,7 @@ import json
 import os
 import platform
 import re
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -136,7 +137,7 @@ def measure_hexagon_seeds() -> dict[str, Any]:
         angles.append(a["orientation_error_deg"])
         ok += bool(a["success"])
     return {"noise": 0.05, "seeds": 20, "assembled": ok, "max_spread": max(spreads),
-            "median_spread": sorted(spreads)[10], "max_angle_deg": max(angles)}
+            "median_spread": statistics.median(spreads), "max_angle_deg": max(angles)}
 
 
 def measure_hardware() -> dict[str, Any]:

@@ -278,7 +278,8 @@ class DaskExecutor:
             import dask.distributed  # noqa: F401  (fail now, before anything is written)
         except ImportError:
             raise ScenarioError("--scheduler needs Dask's distributed scheduler, which is not "
-                                "installed: pip install 'assembly_sim[dask]'") from None
+                                "installed: the 'dask' extra (in a checkout: pip install -e "
+                                "'.[dask]')") from None
         self._probe()
 
     def _probe(self) -> None:

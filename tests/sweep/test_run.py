@@ -134,7 +134,7 @@ def test_a_missing_dask_is_a_one_line_error(tmp_path, capsys, monkeypatch):
                  "--scheduler", "tcp://127.0.0.1:9", "--out", str(tmp_path / "s")])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1
-    assert "pip install 'assembly_sim[dask]'" in err
+    assert "pip install -e '.[dask]'" in err
 
 
 def test_sigterm_mid_sweep_keeps_finished_rows_and_resume_finishes_it(tmp_path):

@@ -7,7 +7,7 @@ from types import ModuleType
 __all__ = ["MISSING", "require_gymnasium"]
 
 MISSING = ("assembly_sim.envs needs gymnasium >= 1.0, which is not installed; install the "
-           "'gym' extra: pip install 'assembly_sim[gym]'")
+           "'gym' extra (in a checkout: pip install -e '.[gym]')")
 
 
 def require_gymnasium() -> ModuleType:

@@ -64,7 +64,8 @@ def open_link(url: str, baud: int = 57600, timeout: float = 0.3) -> Link:
         import serial  # pyserial: the optional 'hardware' extra
     except ImportError:
         raise ImportError(
-            f"link {url!r} needs pyserial: pip install 'assembly_sim[hardware]'"
+            f"link {url!r} needs pyserial, the 'hardware' extra (in a checkout: pip install "
+            "-e '.[hardware]')"
         ) from None
     try:
         return serial.serial_for_url(url, baudrate=baud, bytesize=8, parity="N", stopbits=1,

@@ -56,7 +56,7 @@ def test_missing_gymnasium_is_one_line():
     code = ("import sys; sys.modules['gymnasium'] = None\n"
             "try:\n    import assembly_sim.envs\nexcept ImportError as e:\n    print(e)\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.count("\n") == 1 and "pip install 'assembly_sim[gym]'" in out.stdout
+    assert out.stdout.count("\n") == 1 and "pip install -e '.[gym]'" in out.stdout
 
 
 def test_the_ensemble_agent_reproduces_run_step_for_step():

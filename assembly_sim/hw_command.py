@@ -271,8 +271,9 @@ def emulate_mode(scenario: Scenario, *, seconds: float | None = None, rate: floa
         out(f"mocap: {hw.mocap_format} frames to {hw.mocap_host}:{hw.mocap_port} at "
             f"{rate:g} Hz")
         links = json.dumps(paths)
-        out(f"drive it with: --set hardware.emulate=false --set 'hardware.links={links}' "
-            "--set hardware.slip=0 --set hardware.mocap_noise=0 --set hardware.heading_noise=0")
+        # the file's emulation noise keys need not be zeroed: turning emulate off by an
+        # override lets them through (config.validation.EFFECTS, decided_by)
+        out(f"drive it with: --set hardware.emulate=false --set 'hardware.links={links}'")
         out("Ctrl-C stops" if seconds is None else f"stopping after {seconds:g} s")
         sys.stdout.flush()
         began = time.monotonic()

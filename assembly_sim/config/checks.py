@@ -78,11 +78,7 @@ def check_hardware(s: Scenario) -> None:
     if s.control.turn > MAX_MAGNITUDE / SCALE:
         raise ScenarioError(f"control.turn = {s.control.turn:g} rad exceeds the largest turn a "
                             f"packet carries, {MAX_MAGNITUDE / SCALE:g} rad")
-    if not hw.emulate:
-        for key in ("slip", "mocap_noise", "heading_noise"):
-            if getattr(hw, key):
-                raise ScenarioError(f"hardware.{key} applies to the emulated fleet only; set "
-                                    "hardware.emulate = true")
+    # hardware.slip / mocap_noise / heading_noise without emulation: config.validation.EFFECTS
 
 
 @dataclass(frozen=True)

@@ -550,20 +550,65 @@ def key_type(key: str, origin: str) -> Any:
     try:
         return value_type_of(Scenario, key)
     except KeyError:
-        close = difflib.get_close_matches(key, dotted_keys(Scenario), n=1)
+        close = difflib.get_close_matches(key, _known_keys(key), n=1)
         hint_text = f"; did you mean {close[0]!r}?" if close else ""
         raise ScenarioError(f"{origin}: unknown key {key!r}{hint_text}") from None
 
 
+def _known_keys(key: str) -> list[str]:
+    """The dotted keys to suggest for ``key``; with an index (``obstacles.0.radus``), the
+    keys of that entry (``obstacles.0.radius``) too."""
+    keys = dotted_keys(Scenario)
+    parts = key.split(".")
+    for i, part in enumerate(parts):
+        if part.isdecimal() and i:
+            prefix = ".".join(parts[:i + 1])
+            try:
+                entry = value_type_of(Scenario, prefix)
+            except KeyError:
+                break
+            if isinstance(entry, type) and dataclasses.is_dataclass(entry):
+                keys += [f"{prefix}.{k}" for k in dotted_keys(entry)]
+            break
+    return keys
+
+
 def _assign(table: dict[str, Any], key: str, value: Any, origin: str) -> None:
+    """Set dotted ``key`` in a raw table; a whole-number part indexes an existing list
+    entry (``obstacles.0.radius``)."""
     *parents, leaf = key.split(".")
-    node = table
-    for part in parents:
-        child = node.setdefault(part, {})
-        if not isinstance(child, dict):
+    node: Any = table
+    for i, part in enumerate(parents):
+        if isinstance(node, list):
+            node = node[_index(node, part, ".".join(parents[:i]), key, origin)]
+        else:
+            below = (parents[i + 1:] + [leaf])[0]
+            node = node.setdefault(part, [] if below.isdecimal() else {})
+        if not isinstance(node, (dict, list)):
             raise ScenarioError(f"{origin} {key}: {part!r} is not a table in the scenario")
-        node = child
-    node[leaf] = value
+    if isinstance(node, list):
+        node[_index(node, leaf, ".".join(parents), key, origin)] = value
+    else:
+        node[leaf] = value
+
+
+def _index(entries: list[Any], part: str, name: str, key: str, origin: str) -> int:
+    """``part`` as an index of the existing ``entries`` of list ``name``, or a one-line
+    error showing how to give the whole list inline."""
+    index = int(part)
+    if index < len(entries):
+        return index
+    have = f"{len(entries)} entries (0..{len(entries) - 1})" if entries else "no entries"
+    raise ScenarioError(f"{origin} {key}: {name} has {have}, so index {index} names none; "
+                        f"to give the whole list, write it inline: {_inline_example(name)}")
+
+
+def _inline_example(name: str) -> str:
+    """``--set "obstacles=[{x=1, y=2, radius=3}]"``: the inline form of list ``name``."""
+    examples = {"obstacles": "{x=1, y=2, radius=3}", "parts": "{start=[0, 0, 0]}",
+                "targets": '{kind="hexagon", parts=[0, 1, 2]}'}
+    text = f"{name}=[{examples.get(name, '...')}]"
+    return f"--set '{text}'" if '"' in text else f'--set "{text}"'
 
 
 def apply_override(table: dict[str, Any], assignment: str) -> str:

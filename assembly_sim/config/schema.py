@@ -104,6 +104,11 @@ def _coerce(value: Any, hint: Any, where: str, source: str) -> Any:
         raise _Fail
     if hint is float:
         if isinstance(value, (int, float)) and not isinstance(value, bool):
+            if isinstance(value, int) and abs(value) > MAX_ABS:  # float() could overflow
+                shown = repr(value) if value.bit_length() <= 128 else \
+                    f"<{value.bit_length()}-bit integer>"
+                raise ScenarioError(f"{source}: {where} = {shown} is out of range; allowed: "
+                                    f"|x| <= {MAX_ABS:g}")
             if not math.isfinite(value) and not math.isinf(value):
                 raise _Fail
             return float(value)
@@ -279,9 +284,16 @@ def dotted_keys(cls: type, prefix: str = "") -> list[str]:
 
 
 def value_type_of(cls: type, dotted: str) -> Any:
-    """The type hint of a dotted key, or raise ``KeyError``."""
+    """The type hint of a dotted key, or raise ``KeyError``. A whole-number part indexes a
+    list (``obstacles.0.radius``: ``radius`` of the first ``[[obstacles]]`` entry)."""
     hint: Any = cls
     for part in dotted.split("."):
+        if get_origin(hint) in (types.UnionType, typing.Union) and part.isdecimal():
+            hint = next(a for a in get_args(hint) if a is not type(None))  # X | None
+        args = get_args(hint) if get_origin(hint) is tuple else ()
+        if part.isdecimal() and part.isascii() and len(args) == 2 and args[1] is Ellipsis:
+            hint = args[0]
+            continue
         section = _section_hint(hint)
         if section is None:
             raise KeyError(dotted)

@@ -99,3 +99,11 @@ def test_the_cli_exits_2_with_one_line():
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and "physics.impulse_noise = 0.3 has no effect" in \
         proc.stderr
+
+
+def test_turning_emulation_off_by_an_override_lets_the_files_noise_keys_through():
+    # docs/hardware.md: the emulated file drives real robots with --set hardware.emulate=false
+    s = load("segbot_box", ["hardware.emulate=false"])
+    assert not s.hardware.emulate
+    with pytest.raises(ScenarioError, match="hardware.slip = 0.0 has no effect"):
+        load("segbot_box", ["hardware.emulate=false", "hardware.slip=0"])

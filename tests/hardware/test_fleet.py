@@ -161,7 +161,7 @@ def test_bad_hardware_keys_are_one_line_errors(assignment, message):
 
 def test_slip_needs_emulation_and_a_missing_port_is_named():
     text = BOX.read_text()
-    with pytest.raises(ScenarioError, match="hardware.slip applies to the emulated fleet only"):
+    with pytest.raises(ScenarioError, match="hardware.slip = 0.02 has no effect: hardware.emulate"):
         loads(text.replace("emulate = true", "emulate = false"), "box")
     scenario = load(BOX, ("hardware.links=['/dev/no-such-segbot-radio']",))
     with pytest.raises(ScenarioError, match=r"hardware.links\[0\]: cannot open link"):

@@ -79,6 +79,7 @@ def _env() -> dict[str, str]:
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(filter(None, (str(ROOT), env.get("PYTHONPATH"))))
     env["MPLBACKEND"] = "Agg"
+    env["PYTHONFAULTHANDLER"] = "1"  # SIGABRT then dumps every thread's stack (a hang)
     return env
 
 
@@ -124,7 +125,12 @@ def _interrupt(job: Job, sig: str, moment: str, work: Path) -> dict[str, Any]:
                 sent_at = time.monotonic() - began
                 break
             time.sleep(0.002)
-        _, stderr = proc.communicate(timeout=60)
+        try:
+            _, stderr = proc.communicate(timeout=60)
+        except subprocess.TimeoutExpired:  # a hang: where it hangs, for the failing test
+            proc.send_signal(signal.SIGABRT)
+            _, stderr = proc.communicate(timeout=30)
+            return {"code": "hang", "stderr": stderr, "sent_at": sent_at, "pid": proc.pid}
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
@@ -210,6 +216,8 @@ def interrupted(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPat
 def test_interrupt(job: Job, sig: str, moment: str, interrupted: dict[str, Any]) -> None:
     work, outcome = interrupted[f"{job.name}-{sig}-{moment}"]
     code, stderr = outcome["code"], outcome["stderr"]
+    assert code != "hang", (f"{job.name} still running 60 s after {sig} at {moment} (sent "
+                            f"{outcome['sent_at']} s in); its stacks:\n{stderr[-3000:]}")
     shown = "\n".join(stderr.splitlines()[-8:])
     assert code in (0, CODES[sig]), f"exit {code} after {sig} at {moment}:\n{shown}"
     if moment == "start":  # the work lasts far longer than the signal takes to arrive

@@ -14,7 +14,7 @@ import argparse
 import sys
 from typing import Any
 
-from .core.errors import ScenarioError
+from .core.errors import RunError, ScenarioError
 
 __all__ = ["add_plan_command", "cmd_plan", "plan_inputs", "plan_text"]
 
@@ -78,7 +78,13 @@ def cmd_plan(args: argparse.Namespace) -> int:
     if args.out == "-":
         sys.stdout.write(text)
     else:
-        with atomic_path(check_target(args.out, "--out")) as tmp:
+        target = check_target(args.out, "--out")
+        try:  # missing folders are made, as for every other output (run --video nd/x.gif)
+            target.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise RunError(f"{target}: cannot create its folder ({err.strerror or err})") \
+                from None
+        with atomic_path(target) as tmp:
             tmp.write_text(text, encoding="utf-8")
     if not args.quiet:
         where = "stdout" if args.out == "-" else args.out

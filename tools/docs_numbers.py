@@ -182,6 +182,8 @@ def measure_bench() -> dict[str, Any]:
         ("kinematic_fast", "bench_kinematic_fast.py", ()),
         ("kinematic_large", "bench_kinematic_large.py", ()),
         ("sweep_batching", "bench_sweep_batching.py", ()),
+        ("chipmunk_scaling", "probe_chipmunk_scaling.py",
+         ("--bodies", "100", "1000", "3000", "--steps", "600")),
     ):
         if BENCH_ONLY and key not in BENCH_ONLY:
             continue
@@ -333,6 +335,8 @@ def fill(template: str, numbers: dict[str, Any], name: str) -> tuple[str, set[st
             return f"{100 * value:.0f} %"
         if fmt == ",":
             return f"{value:,}"
+        if fmt == "yesno":
+            return "yes" if value else "**no**"
         return format(value, fmt) if fmt else str(value)
 
     return PLACEHOLDER.sub(one, template), used

@@ -120,9 +120,12 @@ def probe(sizes: list[int], steps: int, verbose: bool) -> dict[str, Any]:
                       f"{row['cpu_us'] / rows[0]['cpu_us']:6.2f} "
                       f"{row['contacts_per_body']:8.2f} "
                       f"{'yes' if row['deterministic'] else 'NO'}", flush=True)
+        cpu = {row["bodies"]: row["cpu_us"] for row in rows}
         out["variants"][variant] = {
             "rows": rows, "growth": rows[-1]["cpu_us"] / rows[0]["cpu_us"],
             "deterministic": all(r["deterministic"] for r in rows)}
+        if 100 in cpu and 1000 in cpu:  # target 8's range
+            out["variants"][variant]["growth_100_1000"] = cpu[1000] / cpu[100]
     return out
 
 

@@ -28,7 +28,7 @@ from decimal import Decimal, localcontext
 from typing import Any, get_args, get_origin
 
 from .. import ScenarioError
-from ..config.limits import MAX_SWEEP_RUNS
+from ..config.limits import MAX_SEED, MAX_SWEEP_RUNS
 from ..config.scenario import key_type, takes_words, toml_loads
 from ..config.schema import describe
 from ..config.tomlwrite import toml_text
@@ -211,7 +211,8 @@ def _expand_range(kind: str, args_text: str, where: str) -> list[int | float]:
 def _check_count(count: int, where: str) -> None:
     """Refuse a range of more values than a sweep may have runs, before building it."""
     if count > MAX_SWEEP_RUNS:
-        raise ScenarioError(f"{where}: gives {count} values, more than the limit of "
+        shown = f"{count}" if count < 10**30 else "far more"  # str() of a huge int raises
+        raise ScenarioError(f"{where}: gives {shown} values, more than the limit of "
                             f"{MAX_SWEEP_RUNS} runs of one sweep")
 
 
@@ -312,6 +313,9 @@ def parse_seeds(text: str | int) -> tuple[int, ...]:
     match = re.fullmatch(r"(\d+)(?:\s*-\s*(\d+))?", raw)
     if not match:
         raise ScenarioError(f"--seeds {raw!r}: expected N (seeds 0..N-1) or A-B (A..B)")
+    if any(len(g) > len(str(MAX_SEED)) for g in match.groups() if g is not None):
+        # before int(), which refuses more than 4300 digits with a ValueError
+        raise ScenarioError(f"--seeds {raw[:30]}...: a seed is larger than {MAX_SEED}")
     if match.group(2) is None:
         a, b = 0, int(match.group(1)) - 1
         if b < a:
@@ -320,6 +324,8 @@ def parse_seeds(text: str | int) -> tuple[int, ...]:
         a, b = int(match.group(1)), int(match.group(2))
         if b < a:
             raise ScenarioError(f"--seeds {raw}: the range is empty (B < A)")
+    if b > MAX_SEED:
+        raise ScenarioError(f"--seeds {raw}: a seed is larger than {MAX_SEED}")
     if b - a + 1 > MAX_SWEEP_RUNS:  # checked before the tuple is built
         raise ScenarioError(f"--seeds {raw}: {b - a + 1} seeds, more than the limit of "
                             f"{MAX_SWEEP_RUNS} runs of one sweep")

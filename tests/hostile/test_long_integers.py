@@ -51,3 +51,12 @@ def test_cli_one_line_exit_2(argv: list[str], tmp_path: Path, monkeypatch: pytes
     assert code == 2, err[:300]
     assert len(err.strip().splitlines()) == 1
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("key", ["robots.delta", "noise.alpha1", "start.center"])
+def test_integer_beyond_a_float_for_a_float_key(key: str) -> None:
+    # 10^400 (within the digit limit) cannot become a float: OverflowError, exit 70
+    huge = "1" + "0" * 400
+    value = f"[{huge}, 0]" if key == "start.center" else huge
+    with pytest.raises(ScenarioError, match=rf"{key}.* is out of range"):
+        loads((CASES / "disc.toml").read_text("utf-8"), "disc.toml", [f"{key}={value}"])

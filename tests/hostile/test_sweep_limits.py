@@ -29,6 +29,13 @@ def test_too_many_seeds_is_one_line_error(text: str) -> None:
         parse_seeds(text)
 
 
+@pytest.mark.parametrize("text", ["9" * 4400, f"0-{'9' * 4400}", f"{2**63}-{2**63 + 1}"])
+def test_seed_beyond_the_largest_is_one_line_error(text: str) -> None:
+    # 4400 digits: int() raised ValueError (exit 70), found by test_cli_fuzz
+    with pytest.raises(ScenarioError, match="larger than"):
+        parse_seeds(text)
+
+
 def test_seeds_at_the_limit_are_fine() -> None:
     assert len(parse_seeds(f"5-{4 + 1000}")) == 1000
 
@@ -38,6 +45,7 @@ def test_seeds_at_the_limit_are_fine() -> None:
     f"noise.alpha1=logspace(-3, 0, {HUGE})",
     f"steps=range(1, {HUGE}, 1)",
     "noise.alpha1=range(0, 1, 1e-13)",
+    f"steps=range(0, {'9' * 4400}, 1)",  # the count's own message raised ValueError
 ])
 def test_range_with_too_many_values_is_refused_before_it_is_built(spec: str) -> None:
     began = time.perf_counter()

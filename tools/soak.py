@@ -12,6 +12,12 @@ Not part of the default tests. Three parts, each sized by flags:
    each draw overrides a few keys of a bundled scenario of a random engine (discrete,
    continuous, physics; the hardware engine is left out).
 
+With ``--extremes`` the random scenarios also take values at the edges of the schema:
+each float key sometimes gets its bound (``min``, ``max``, just inside ``gt`` / ``lt``,
+``+-MAX_ABS`` where unbounded, the smallest positive float), and the fixed-length float
+tuples (``start.center``, ``physics.box``, ...) are drawn too; the size keys in ``CAPS``
+stay capped. A hang there may be a legitimately long run: read its case.
+
 Every case runs in a worker process with a time limit; the worker is replaced after a
 hang. Outcomes: ``ok``; ``rejected`` (the draw was an invalid scenario: a one-line
 ScenarioError, as a user would get, exit 2); ``run_error`` (a failure detected while
@@ -166,13 +172,34 @@ def leaf_fields(cls: type, prefix: str = "") -> list[tuple[str, Any, dict[str, A
     return out
 
 
-def value_strategy(key: str, hint: Any, meta: dict[str, Any]) -> Any:
+def edge_floats(key: str, meta: dict[str, Any]) -> list[float]:
+    """The float values at the edges of a key's schema bounds (``--extremes``)."""
+    from assembly_sim.config.limits import MAX_ABS
+
+    low = meta.get("min", meta.get("gt", -MAX_ABS))
+    high = meta.get("max", meta.get("lt", MAX_ABS))
+    edges = [float(low), float(high)]
+    if "gt" in meta:
+        edges[0] = math.nextafter(float(meta["gt"]), math.inf)
+        if meta["gt"] == 0:
+            edges += [5e-324, 1e-300]
+    if "lt" in meta:
+        edges[1] = math.nextafter(float(meta["lt"]), -math.inf)
+    return sorted(set(edges))
+
+
+def value_strategy(key: str, hint: Any, meta: dict[str, Any], extremes: bool = False) -> Any:
     """A hypothesis strategy for one key, or None to leave the key alone."""
     from hypothesis import strategies as st
 
     origin = get_origin(hint)
+    if extremes and origin is tuple and key not in CAPS:
+        args = get_args(hint)
+        if args and Ellipsis not in args and all(a is float for a in args):
+            one = value_strategy(key, float, meta, extremes)
+            return st.tuples(*[one] * len(args))
     if origin in (types.UnionType, typing.Union):
-        options = [value_strategy(key, arg, meta) for arg in get_args(hint)
+        options = [value_strategy(key, arg, meta, extremes) for arg in get_args(hint)
                    if arg is not type(None)]
         options = [o for o in options if o is not None]
         return st.one_of(*options) if options else None
@@ -193,13 +220,15 @@ def value_strategy(key: str, hint: Any, meta: dict[str, Any]) -> Any:
                 low = low + 1e-6 if "gt" in meta else low
                 high = high - 1e-6 if "lt" in meta else high
         floats = st.floats(low, max(low, high), allow_nan=False, allow_infinity=False)
+        if extremes and key not in CAPS:
+            floats = st.one_of(floats, st.sampled_from(edge_floats(key, meta)))
         return st.one_of(floats, st.just(math.inf)) if meta.get("inf") else floats
     if hint is str and key.endswith(".text"):
         return st.text("ABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789 ", min_size=1, max_size=8)
     return None  # lists and other strings: keep the base scenario's
 
 
-def scenario_cases() -> Any:
+def scenario_cases(extremes: bool = False) -> Any:
     """Strategy of (bundled name, overrides) with a few keys drawn from the schema."""
     from hypothesis import strategies as st
 
@@ -209,7 +238,7 @@ def scenario_cases() -> Any:
     for key, hint, meta in leaf_fields(Scenario):
         if key.startswith(SKIP_PREFIXES):
             continue
-        strategy = value_strategy(key, hint, meta)
+        strategy = value_strategy(key, hint, meta, extremes)
         if strategy is not None:
             drawable[key] = strategy
     keys = sorted(drawable)
@@ -245,7 +274,7 @@ def report(title: str, counts: Counter[str], examples: dict[str, str], seconds: 
         shown += f" (hexagon assembled in {counts['assembled']})"
     print(f"{title}: {total} cases in {seconds:.1f} s: {shown}", flush=True)
     for kind, text in examples.items():
-        print(f"  first {kind}: {text.strip().splitlines()[-1][:300]}", flush=True)
+        print(f"  first {kind}: {text[:600]}", flush=True)
 
 
 def soak(cases: Any, pool: Pool, timeout: float, title: str) -> Counter[str]:
@@ -257,15 +286,16 @@ def soak(cases: Any, pool: Pool, timeout: float, title: str) -> Counter[str]:
         counts[outcome] += 1
         counts["warnings"] += warned
         counts["assembled"] += detail == "assembled"
-        if (outcome in BAD or outcome == "run_error") and outcome not in examples:
-            examples[outcome] = detail or repr(case)
+        if outcome != "ok" and outcome not in examples:
+            last = detail.strip().splitlines()[-1] if detail.strip() else ""
+            examples[outcome] = f"{last[:300]}  <- {case!r}"
         if warned and "warnings" not in examples:
             examples["warnings"] = repr(case)
     report(title, counts, examples, time.perf_counter() - began)
     return counts
 
 
-def random_cases(n: int, seed: int) -> list[tuple[str, dict[str, Any]]]:
+def random_cases(n: int, seed: int, extremes: bool = False) -> list[tuple[str, dict[str, Any]]]:
     """``n`` draws of :func:`scenario_cases` (hypothesis, derandomized from ``seed``)."""
     from hypothesis import HealthCheck, Phase, given, settings
     from hypothesis import seed as hyp_seed
@@ -275,7 +305,7 @@ def random_cases(n: int, seed: int) -> list[tuple[str, dict[str, Any]]]:
     @hyp_seed(seed)
     @settings(max_examples=n, deadline=None, database=None, phases=[Phase.generate],
               suppress_health_check=list(HealthCheck))
-    @given(scenario_cases())
+    @given(scenario_cases(extremes))
     def collect(case: tuple[str, dict[str, Any]]) -> None:
         drawn.append(case)
 
@@ -293,6 +323,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--big-timeout", type=float, default=3600.0,
                         help="for the big ensemble [s]")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--extremes", action="store_true",
+                        help="random scenarios also take values at the schema's bounds")
     args = parser.parse_args(argv)
 
     pool = Pool()
@@ -310,9 +342,10 @@ def main(argv: list[str] | None = None) -> int:
             totals += soak(hexagons, pool, args.timeout,
                            f"hexagon x {args.hexagon_seeds} noisy seeds")
         if args.random:
-            drawn = random_cases(args.random, args.seed)
+            drawn = random_cases(args.random, args.seed, args.extremes)
             totals += soak(drawn, pool, args.timeout,
-                           f"{len(drawn)} random scenarios from the schema")
+                           f"{len(drawn)} random scenarios from the schema"
+                           + (" (with extremes)" if args.extremes else ""))
     finally:
         pool.close()
     bad = sum(totals[k] for k in BAD) + totals["warnings"]

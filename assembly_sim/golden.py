@@ -399,7 +399,11 @@ def check(
     if update or want is None:
         update_golden(path, scenario.name, got)
         return CheckOutcome(scenario.name, scenario.seed, path, [], updated=True)
-    return CheckOutcome(scenario.name, scenario.seed, path, compare(want, got, tol))
+    try:
+        rows = compare(want, got, tol)
+    except ScenarioError as err:  # a golden of another shape: name the file
+        raise _fail(path, str(err)) from None
+    return CheckOutcome(scenario.name, scenario.seed, path, rows)
 
 
 def update_golden(path: str | Path, scenario: str, got: GoldenRun) -> None:

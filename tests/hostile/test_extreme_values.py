@@ -42,3 +42,20 @@ def test_run_with_a_tiny_word_goal() -> None:
 def test_massless_bodies_are_refused_at_load(overrides: dict[str, float]) -> None:
     with pytest.raises(a.ScenarioError, match="mass"):
         a.load("assembly_hexagon", {"steps": 3, **overrides})
+
+
+def test_golden_of_another_size_names_the_file(tmp_path) -> None:
+    """A golden with the wrong number of robots: the one-line error names the file
+    (it said only "golden has 0 robots but the run has 2"), found by the CLI fuzz."""
+    import json
+    from pathlib import Path
+
+    from assembly_sim.golden import check
+
+    cases = Path(__file__).resolve().parent / "cases"
+    golden = json.loads((cases / "phys_golden.json").read_text("utf-8"))
+    golden["runs"][0]["robots"] = []
+    path = tmp_path / "g.json"
+    path.write_text(json.dumps(golden), "utf-8")
+    with pytest.raises(a.ScenarioError, match=r"g\.json: .*0 robots"):
+        check(a.load(cases / "phys.toml"), str(path), ())

@@ -297,13 +297,22 @@ def store(name: str, entry: dict[str, Any]) -> None:
         os.replace(staged, NUMBERS)
 
 
+#: Sections read from a finished run's output (``reproduce`` reads report.json): what
+#: measuring them cost is that run's wall time, not the fraction of a second of the read.
+RUN_SECONDS: dict[str, Callable[[dict[str, Any]], float]] = {
+    "reproduce": lambda values: values["wall_seconds"],
+}
+
+
 def measure(sections: list[str]) -> None:
     where = machine()
     for name in sections:
         began = time.perf_counter()
         values = SECTIONS[name]()
+        seconds = RUN_SECONDS[name](values) if name in RUN_SECONDS \
+            else round(time.perf_counter() - began, 1)
         entry = {"measured": datetime.date.today().isoformat(), "machine": where,
-                 "seconds": round(time.perf_counter() - began, 1), "values": values}
+                 "seconds": seconds, "values": values}
         store(name, entry)
         print(f"{name}: measured in {entry['seconds']} s")
 

@@ -6,6 +6,8 @@ one row per thesis claim, :mod:`.plots` (the only matplotlib user here, with
 :func:`assembly_sim.sweep.plot_sweep`) draws one PNG per figure, and :func:`reproduce`
 writes ``report.md``, ``report.json`` and the hexagon sweep's folder ``hexagon_noise/``
 (results.csv, sweep.json: ``assembly-sim plot DIR/hexagon_noise`` redraws it).
+report.json's ``fingerprint`` (:mod:`.fingerprint`: package version, a hash of every
+scenario as resolved, of the experiment list) tells whether a committed report is stale.
 
 Sizes: the default uses the thesis' sizes (n = 1000 / 2000 robots to t = 1e5 in
 continuous time, 10 000 / 20 000 discrete steps); ``quick`` shrinks them for a look in
@@ -32,6 +34,7 @@ from .experiments import (
     hexagon_sweep,
     run_experiments,
 )
+from .fingerprint import fingerprint
 
 __all__ = ["reproduce"]
 
@@ -133,6 +136,7 @@ def reproduce(
     jobs = jobs if jobs is not None else min(4, os.cpu_count() or 1)
     sizes = Sizes.pick(quick)
     exps = experiments(sizes)
+    made_from = fingerprint(exps)  # before the runs: what they load
     hexagon = hexagon_sweep(sizes)
     runs = run_experiments(exps, jobs, progress)
     hex_rows = hexagon_rows(hexagon, runs)
@@ -165,6 +169,7 @@ def reproduce(
         report = {
             **meta,
             "sizes": asdict(sizes),
+            "fingerprint": made_from,
             "claims": _nulls_for_non_finite(rows),
             "notes": {t: text for t, text in NOTES.items()
                       if any(t in r["notes"] for r in rows)},

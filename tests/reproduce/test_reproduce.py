@@ -17,6 +17,7 @@ from assembly_sim.reproduce.experiments import (
     hexagon_sweep,
     run_experiments,
 )
+from assembly_sim.reproduce.fingerprint import fingerprint
 
 FIGURES = ["2_1", "3_1", "3_2", "3_4", "3_5", "3_6", "3_7", "3_8", "3_9", "5_1"]
 CLAIMS = [
@@ -71,6 +72,8 @@ def test_reproduce_quick_writes_figures_report_and_the_hexagon_sweep(cli, tmp_pa
         rows = list(csv.DictReader(fh))
     assert len(rows) == 12 and {r["status"] for r in rows} == {"ok"}
     assert report["sweeps"]["hexagon_noise"]["runs"] == 12
+    # what it was made from, for tests/reproduce/test_report_current.py
+    assert report["fingerprint"] == fingerprint(experiments(Sizes.pick(quick=True)))
 
 
 def test_full_sizes_are_the_thesis_sizes():

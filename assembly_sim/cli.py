@@ -14,19 +14,21 @@ Every failure is one line on stderr; ``--debug`` adds the traceback.
 
 from __future__ import annotations
 
-import argparse
-import importlib
 import os
 import signal
 import sys
-import tomllib
-import traceback
-from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
-from pathlib import Path
-from typing import Any, NoReturn
 
 from .core.errors import Interrupted, RunError, ScenarioError
+
+# Only what main() needs before its signal handling is imported here (argparse, typing,
+# pathlib and every command's code come later, inside main's handling): a Ctrl-C during
+# an import that precedes it would print a traceback (mypy reads TYPE_CHECKING as True).
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    import argparse
+    from collections.abc import Callable, Iterator, Sequence
+    from typing import Any, NoReturn
 
 __all__ = ["main"]
 
@@ -59,6 +61,8 @@ def _progress_bar(total: int, quiet: bool, desc: str):
 
 
 def cmd_run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
     from .core.registry import engine
     from .render.commands import refuse_unused_render_options
     from .runtime.loop import run
@@ -127,6 +131,8 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 
 def _describe(text: str) -> str:
+    import tomllib
+
     try:
         table = tomllib.loads(text)
     except tomllib.TOMLDecodeError:
@@ -148,14 +154,17 @@ def cmd_list(args: argparse.Namespace) -> int:
     return 0
 
 
-class _Parser(argparse.ArgumentParser):
-    """argparse with a one-line usage error (exit 2), not the whole usage block.
+def _parser(**kwargs: Any) -> argparse.ArgumentParser:
+    """An argparse parser whose usage error is one line (exit 2), not the whole usage
+    block. Sub-commands' parsers are made with the parser's own class, so this covers
+    them too."""
+    import argparse
 
-    Sub-commands' parsers are made with the parser's own class, so this covers them too.
-    """
+    class _Parser(argparse.ArgumentParser):
+        def error(self, message: str) -> NoReturn:
+            self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
-    def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+    return _Parser(**kwargs)
 
 
 #: Subcommands that live in their own modules, imported only when named (or for --help),
@@ -181,11 +190,13 @@ def _named_command(argv: Sequence[str] | None) -> str | None:
 
 def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     """The CLI's parser; with ``only``, of the lazy subcommands just that one is added."""
+    import importlib
+
     from .config.scenario import add_scenario_arguments
     from .core.version import __version__
     from .render.commands import add_render_args, add_render_commands
 
-    parser = _Parser(
+    parser = _parser(
         prog="assembly-sim",
         description="Steer many robots with one shared command.",
     )
@@ -296,13 +307,18 @@ def _quiet_stdout() -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit code (see the module docstring)."""
-    parser = build_parser(_named_command(argv))
-    args = parser.parse_args(argv)
-    func: Callable[[argparse.Namespace], int] = args.func
+    """Run the command line; returns the exit code (see the module docstring).
+
+    The signal handling comes first: a Ctrl-C while the parser or a command's modules are
+    still being imported is the same one-line exit 130 as one during the run (this module
+    and ``assembly_sim/__init__`` import nothing heavy, so that it is reached at once).
+    """
+    args: argparse.Namespace | None = None
     try:
         with _signals_raise():
             try:
+                args = build_parser(_named_command(argv)).parse_args(argv)
+                func: Callable[[argparse.Namespace], int] = args.func
                 return func(args)
             finally:
                 # Flushed here, so a closed pipe shows up while BrokenPipeError is handled.
@@ -312,7 +328,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     except (Exception, KeyboardInterrupt) as err:  # noqa: BLE001  (the one place exit codes are decided)
         code, line = _exit_code(err)
-        if args.debug:
+        if getattr(args, "debug", False):
+            import traceback
+
             traceback.print_exc()
         if line is not None:
             print(f"assembly-sim: {line}", file=sys.stderr)

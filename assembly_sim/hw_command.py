@@ -172,10 +172,15 @@ def calibrate_mode(scenario: Scenario, out: str | Path, *, wait: float | None = 
 
     def body() -> tuple[Any, str]:
         result = calibrate(plant, moves=moves, wait=wait)
-        try:
-            return result, result.toml()
-        except ValueError as err:  # a robot did not move: no usable fragment
-            raise RunError(str(err)) from None
+        problems = result.problems()
+        if problems:  # a robot did not move: no usable fragment; one short line for all
+            first = problems[0].split(";")[0]
+            why = ("the emulated robots did not get to move: give a longer --wait" if
+                   scenario.hardware.emulate else
+                   "is each powered, on the radio's channel and tracked?")
+            raise RunError(f"calibration unusable: {len(problems)} of {len(result.eps)} "
+                           f"robots did not move ({first}); {why}")
+        return result, result.toml()
 
     result, text = _drive(plant, log, body)
     with atomic_path(folder / "calibration.toml") as tmp:
@@ -290,8 +295,8 @@ def emulate_mode(scenario: Scenario, *, seconds: float | None = None, rate: floa
 
 # -- the command line ---------------------------------------------------------------------
 def _failed(err: BaseException) -> int:
-    print(f"assembly-sim: error: {str(err).splitlines()[0] if str(err) else err!r}",
-          file=sys.stderr)
+    line = str(err).splitlines()[0] if str(err) else repr(err)  # (!r quoted both)
+    print(f"assembly-sim: error: {line}", file=sys.stderr)
     return RUN_FAILED
 
 
@@ -341,9 +346,16 @@ def _wait_arg(text: str) -> str:
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds or 'full'") \
             from None
-    if not (math.isfinite(value) and value >= 0):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a non-negative number of seconds")
+    if not (math.isfinite(value) and 0 < value <= MAX_WAIT):
+        # 0 s sends each move before the last one has started: no robot can be measured
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is out of range; allowed: > 0 and <= {MAX_WAIT:g} seconds (the "
+            "MATLAB's 2.5), or 'full'")
     return text
+
+
+#: the longest ``hw calibrate --wait`` [s], as ``hardware.settle``'s bound
+MAX_WAIT = 60.0
 
 
 def add_hw_command(sub: Any) -> None:

@@ -243,6 +243,8 @@ def parse(cls: type, table: dict[str, Any], source: str, prefix: str = "") -> An
         except _Fail:
             problem = "is not allowed" if get_origin(hints[name]) is Literal else \
                 "has the wrong type"
+            if _has_nan(table[name]):
+                problem = "is not allowed (NaN is not a number a scenario can use)"
             raise ScenarioError(
                 f"{source}: {key} = {_show(table[name])} {problem}; "
                 f"expected {describe(hints[name])}"
@@ -257,9 +259,24 @@ def parse(cls: type, table: dict[str, Any], source: str, prefix: str = "") -> An
         raise ScenarioError(f"{source}: {where}{err}") from None
 
 
+def _has_nan(value: Any) -> bool:
+    if isinstance(value, float):
+        return math.isnan(value)
+    return isinstance(value, (list, tuple)) and any(_has_nan(v) for v in value)
+
+
 def _show(value: Any) -> str:
-    text = repr(value)
+    """``value`` for a message: Python's repr, but booleans as TOML writes them (``true``)."""
+    text = _shown(value)
     return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _shown(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_shown(v) for v in value) + "]"
+    return repr(value)
 
 
 def _section_hint(hint: Any) -> type | None:

@@ -83,6 +83,10 @@ def _check_engine(s: Scenario) -> None:
 
 
 def _check_goals(s: Scenario) -> None:
+    if s.start.shape in ("trajectory", "mean"):  # before its points are counted
+        raise ScenarioError(f"start.shape = {_text(s.start.shape)} is only allowed for goal "
+                            '(a goal-only shape); the start is one of "word", "line", "box", '
+                            '"circle", "grid", "point", "points"')
     for key in ("start", "goal"):
         formation = getattr(s, key)
         if formation.shape in ("points", "trajectory") and len(formation.points) != s.robots.count:
@@ -90,8 +94,6 @@ def _check_goals(s: Scenario) -> None:
                 f"{key}.points has {len(formation.points)} points; expected robots.count"
                 f" = {s.robots.count}"
             )
-    if s.start.shape in ("trajectory", "mean"):
-        raise ScenarioError(f"start.shape = {s.start.shape!r} is only allowed for goal")
     if s.start.phases:
         raise ScenarioError("start.phases: phases move goals; put them under goal.phases")
     previous = 0

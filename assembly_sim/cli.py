@@ -162,9 +162,40 @@ def _parser(**kwargs: Any) -> argparse.ArgumentParser:
 
     class _Parser(argparse.ArgumentParser):
         def error(self, message: str) -> NoReturn:
-            self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+            self.exit(2, f"{self.prog}: error: {message}{_did_you_mean(self, message)} "
+                         f"(see {self.prog} --help)\n")
 
     return _Parser(**kwargs)
+
+
+def _did_you_mean(parser: argparse.ArgumentParser, message: str) -> str:
+    """``; did you mean '--set'?`` for the first unrecognized option (``--sett``), from the
+    options of the subcommand named on the command line (else of every subcommand)."""
+    import argparse
+    import difflib
+
+    prefix = "unrecognized arguments: "
+    if not message.startswith(prefix):
+        return ""
+    given = next((w.split("=")[0] for w in message[len(prefix):].split()
+                  if w.startswith("--")), None)
+    if given is None:
+        return ""
+    words = set(sys.argv[1:])
+    options: list[str] = []
+    chosen: list[str] = []
+
+    def collect(p: argparse.ArgumentParser, named: bool) -> None:
+        for action in p._actions:
+            (chosen if named else options).extend(
+                o for o in action.option_strings if o.startswith("--"))
+            if isinstance(action, argparse._SubParsersAction):
+                for name, child in action.choices.items():
+                    collect(child, named or name in words)
+
+    collect(parser, False)
+    close = difflib.get_close_matches(given, chosen or options, n=1)
+    return f"; did you mean {close[0]!r}?" if close else ""
 
 
 #: Subcommands that live in their own modules, imported only when named (or for --help),
@@ -217,7 +248,9 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     p = sub.add_parser("check", help="run a scenario and compare its final poses with a golden")
     add_scenario_arguments(p)
     p.add_argument("--golden", metavar="FILE",
-                   help="golden file (default: tests/goldens/<scenario name>.json)")
+                   help="golden file (default: tests/goldens/<scenario name>.json under the "
+                        "current folder if it exists, else the golden bundled with "
+                        "assembly_sim)")
     p.add_argument("--update", action="store_true",
                    help="rewrite this seed's golden entry from the run, keeping tolerances")
     p.set_defaults(func=cmd_check)

@@ -358,10 +358,18 @@ def _wait_arg(text: str) -> str:
 MAX_WAIT = 60.0
 
 
+def _plain_text(rst: str) -> str:
+    """A docstring paragraph for ``--help``: without RST's ````literal```` and ``:mod:`x```
+    markup."""
+    import re
+
+    return re.sub(r":\w+:`([^`]*)`", r"\1", rst).replace("``", "")
+
+
 def add_hw_command(sub: Any) -> None:
     """Register ``hw`` (``run``, ``calibrate``, ``manual``, ``emulate``) on the CLI."""
     hw = sub.add_parser("hw", help="the Segbot modes: automatic run, calibrate, manual, "
-                        "emulate", description=__doc__.split("\n\n")[0])
+                        "emulate", description=_plain_text(__doc__.split("\n\n")[0]))
     modes = hw.add_subparsers(dest="mode", required=True, metavar="MODE")
 
     def scenario_args(p: argparse.ArgumentParser) -> None:

@@ -73,3 +73,10 @@ def test_every_bundled_scenario_validates():
 
     for name, _ in bundled_names():
         validate(a.load(name))
+
+
+def test_json_keys_are_all_snake_case(cli):
+    proc = cli("validate", "assembly_hexagon", "--json")
+    report = json.loads(proc.stdout)
+    assert all(key.isidentifier() and key == key.lower() for key in report), list(report)
+    assert report["physics_steps_per_command_at_most"] > 0

@@ -43,11 +43,20 @@ def _report(scenario: Scenario, budget: Budget) -> dict[str, Any]:
         "robots": scenario.robots.count,
         "control_steps": budget.control_steps,
         "robot_steps": budget.robot_steps,
-        **{key: value for key, value in budget.work.items()},
+        # the engine's work counts, named in snake_case like every other key here
+        # ("physics steps per command (at most)" -> physics_steps_per_command_at_most)
+        **{_snake(key): value for key, value in budget.work.items()},
         "memory_bytes": budget.total,
         "memory_limit_bytes": MEMORY_LIMIT,
         "memory_items": dict(budget.memory),
     }
+
+
+def _snake(label: str) -> str:
+    """``"physics steps (at most)"`` -> ``"physics_steps_at_most"``."""
+    import re
+
+    return re.sub(r"[^a-z0-9]+", "_", label.lower()).strip("_")
 
 
 def _lines(scenario: Scenario, budget: Budget) -> list[str]:

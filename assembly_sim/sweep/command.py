@@ -29,8 +29,9 @@ range(a,b,step). KEY1,KEY2=... moves several keys together. Row i's run is
 def _add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", nargs="?", metavar="SCENARIO",
                    help="scenario file or bundled name (default: the --sweep file's)")
-    p.add_argument("--sweep", metavar="FILE.toml",
-                   help="a sweep file: scenario, [set], [grid], seeds (see scenarios/sweeps/)")
+    p.add_argument("--sweep", metavar="FILE|NAME",
+                   help="a sweep file, or a bundled sweep's name (fig3_6; see "
+                        "scenarios/sweeps/): scenario, [set], [grid], seeds")
     p.add_argument("--grid", action="append", metavar="KEY=V1,V2,...",
                    help="one grid axis, e.g. noise.alpha1=logspace(-4,0,5); repeatable")
     p.add_argument("--seeds", metavar="N|A-B",
@@ -97,16 +98,22 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         print(f"assembly-sim: error: {err}", file=sys.stderr)
         return 3
     if not args.quiet:
-        print(f"sweep {sweep.scenario}: {report.ran} runs in {report.wall_seconds:.1f} s "
-              f"({report.finished} of {report.total} rows, {report.failed} failed); wrote "
+        print(f"sweep {sweep.scenario}: {_count(report.ran, 'run')} in "
+              f"{report.wall_seconds:.1f} s ({report.finished} of {_count(report.total, 'row')},"
+              f" {report.failed} failed); wrote "
               f"{report.out}/results.csv and sweep.json")
     if report.failed:
         rows = read_rows(report.out)
         first = min(i for i, r in rows.items() if r["status"] != "ok")
-        print(f"assembly-sim: {report.failed} run(s) failed, e.g. row {first}: "
+        print(f"assembly-sim: {_count(report.failed, 'run')} failed, e.g. row {first}: "
               f"{rows[first]['reason']}", file=sys.stderr)
         return 3
     return 0
+
+
+def _count(n: int, noun: str) -> str:
+    """``1 run``, ``2 runs``."""
+    return f"{n} {noun}{'' if n == 1 else 's'}"
 
 
 def main(argv: Sequence[str] | None = None) -> int:

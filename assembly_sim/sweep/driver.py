@@ -80,9 +80,11 @@ def _check_resume(out: Path, sweep: Sweep, resume: bool) -> None:
                                 "--out")
         return
     if not resume:
-        raise ScenarioError(f"--out {out}: already holds a sweep ({existing.get('finished', 0)}"
-                            f" of {existing.get('runs', '?')} rows); pass --resume to run the "
-                            "rest, or choose another --out")
+        finished, runs = existing.get("finished", 0), existing.get("runs", "?")
+        what = ("it is complete; choose another --out" if finished == runs else
+                "pass --resume to run the rest, or choose another --out")
+        raise ScenarioError(f"--out {out}: already holds a sweep ({finished} of {runs} rows); "
+                            f"{what}")
     if Sweep.from_definition(existing["definition"]).identity() != sweep.identity():
         raise ScenarioError(f"--resume: {out} holds a different sweep (scenario text, --set, "
                             "--grid or --seeds differ); choose another --out")

@@ -25,6 +25,7 @@ sees the same random streams. A row's run is exactly ``assembly-sim run SCENARIO
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import itertools
 import math
 import shlex
@@ -222,7 +223,9 @@ def read_sweep_file(source: str | Path) -> SweepFile:
             from None
     unknown = sorted(set(table) - _FILE_KEYS)
     if unknown:
-        raise ScenarioError(f"{path}: unknown key {unknown[0]!r} (allowed: "
+        close = difflib.get_close_matches(unknown[0], sorted(_FILE_KEYS), n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise ScenarioError(f"{path}: unknown key {unknown[0]!r}{hint} (allowed: "
                             f"{', '.join(sorted(_FILE_KEYS))})")
     scenario = table.get("scenario")
     if scenario is not None and not isinstance(scenario, str):
@@ -318,6 +321,8 @@ def build_sweep(
         raise ScenarioError(f"sweep: {both[0]} is both fixed (--set) and on a --grid axis")
     chosen = parse_seeds(seeds) if seeds is not None else (file.seeds if file else None)
     check_size(axes, len(chosen) if chosen else 1, "sweep")  # before each value is loaded
+    if file is not None and file.sets:  # a [set] value that fails names the sweep file
+        load_scenario(text, f"{file.path}: [set] on {source}", file.sets)
     base = load_scenario(text, source, fixed)
     for axis in axes:
         for value in axis.values:

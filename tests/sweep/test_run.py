@@ -94,7 +94,7 @@ def test_failed_rows_are_kept_with_a_one_line_reason_and_exit_3(tmp_path, capsys
     data = json.loads((out / "sweep.json").read_text())
     assert data["failed"] == 2 and data["complete"]
     assert data["points"][3]["ok"] == 0 and data["points"][3]["failed"] == 2
-    assert "2 run(s) failed, e.g. row 6: ScenarioError" in capsys.readouterr().err
+    assert "2 runs failed, e.g. row 6: ScenarioError" in capsys.readouterr().err
 
 
 def test_an_existing_sweep_needs_resume_and_the_same_definition(tmp_path, capsys):
@@ -103,7 +103,7 @@ def test_an_existing_sweep_needs_resume_and_the_same_definition(tmp_path, capsys
             "--workers", "1", "--quiet", "--out", out]
     assert main(args) == 0
     assert main(args) == 2
-    assert "already holds a sweep (4 of 4 rows); pass --resume" in capsys.readouterr().err
+    assert "already holds a sweep (4 of 4 rows); it is complete" in capsys.readouterr().err
     assert main([*args, "--resume"]) == 0  # nothing left to run
     changed = [*args, "--resume", "--seeds", "3"]
     assert main(changed) == 2

@@ -75,6 +75,7 @@ __all__ = [
     "load",
     "load_command_line",
     "loads",
+    "parse_value",
     "scenario_table",
     "takes_words",
     "toml_loads",
@@ -524,16 +525,33 @@ def toml_loads(text: str) -> dict[str, Any]:
                                       f"{sys.get_int_max_str_digits()} digits") from None
 
 
-def _parse_value(key: str, text: str, hint: Any) -> Any:
-    """A ``--set`` value, typed by its key: TOML syntax, or a bare word for strings."""
+def parse_value(text: str, hint: Any, where: str) -> Any:
+    """One value in ``--set`` syntax, typed by its key's ``hint``: TOML, or a bare word for
+    a key that takes strings (``start.text=ROBOT``). The one parser of ``--set``,
+    ``--grid`` and sweep values; ``where`` starts its one-line errors.
+
+    An integer for a float key becomes a float, so a sweep row shows the value the run
+    used. Lists stay lists.
+
+    >>> parse_value("[1, 2]", tuple[float, float], "--set start.center")
+    [1, 2]
+    >>> parse_value("3", float, "--set noise.alpha1"), parse_value("AB", str, "--set start.text")
+    (3.0, 'AB')
+    """
+    if "\n" in text or "\r" in text:
+        raise ScenarioError(f"{where}: a value must be on one line")
     try:
-        return toml_loads(f"v = {text}")["v"]
+        value = toml_loads(f"v = {text}")["v"]
     except RecursionError:
-        raise ScenarioError(f"--set {key}: the value is nested too deeply") from None
+        raise ScenarioError(f"{where}: the value is nested too deeply") from None
     except tomllib.TOMLDecodeError:
         if takes_words(hint):
             return text
-        raise ScenarioError(f"--set {key}={text}: expected {describe(hint)}") from None
+        raise ScenarioError(f"{where}: {text!r} is not {describe(hint)}") from None
+    floats = (float, float | None)
+    if hint in floats and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    return value
 
 
 def key_type(key: str, origin: str) -> Any:
@@ -623,7 +641,7 @@ def apply_override(table: dict[str, Any], assignment: str) -> str:
     if not sep or not key:
         raise ScenarioError(f"--set {assignment!r}: expected KEY=VALUE, e.g. robots.count=60")
     hint = key_type(key, "--set")
-    _assign(table, key, _parse_value(key, text.strip(), hint), "--set")
+    _assign(table, key, parse_value(text.strip(), hint, f"--set {key}={text.strip()}"), "--set")
     return key
 
 

@@ -29,7 +29,7 @@ from typing import Any, get_args, get_origin
 
 from .. import ScenarioError
 from ..config.limits import MAX_SEED, MAX_SWEEP_RUNS
-from ..config.scenario import key_type, takes_words, toml_loads
+from ..config.scenario import key_type, parse_value, takes_words, toml_loads
 from ..config.schema import describe
 from ..config.tomlwrite import toml_text
 
@@ -146,23 +146,9 @@ def _is_int(hint: Any) -> bool:
 
 
 def typed_value(key: str, hint: Any, text: str, where: str) -> Any:
-    """One value in ``--set`` syntax: TOML, or a bare word for a string key.
-
-    Integers for a float key become floats, so a row shows the value the run used.
-    """
-    if "\n" in text or "\r" in text:
-        raise ScenarioError(f"{where}: a value must be on one line")
-    try:
-        value = toml_loads(f"v = {text}")["v"]
-    except RecursionError:
-        raise ScenarioError(f"{where}: the value is nested too deeply") from None
-    except tomllib.TOMLDecodeError:
-        if takes_words(hint):
-            return text
-        raise ScenarioError(f"{where}: {text!r} is not {describe(hint)}") from None
-    if _is_float(hint) and isinstance(value, int) and not isinstance(value, bool):
-        value = float(value)
-    return _frozen(value)
+    """One value in ``--set`` syntax (:func:`config.scenario.parse_value`, the one parser),
+    with lists as tuples so that values compare and hash."""
+    return _frozen(parse_value(text, hint, where))
 
 
 def _number(text: str, where: str) -> Decimal:

@@ -34,3 +34,20 @@ def test_a_goal_only_start_shape_says_so(shape):
     message = _message(f"start.shape={shape}")
     assert f'start.shape = "{shape}" is only allowed for goal (a goal-only shape)' in message
     assert "points" not in message.split("the start is")[0]
+
+
+@pytest.mark.parametrize(("value", "expected"), [("x", "'x' is not a number"),
+                                                 ("1.2.3", "'1.2.3' is not a number")])
+def test_set_grid_and_sweep_values_are_parsed_by_one_function(value, expected):
+    from assembly_sim.sweep.grid import parse_axis
+    from assembly_sim.sweep.spec import parse_sets
+
+    messages = []
+    for attempt in (lambda: load(BASE, [f"noise.alpha1={value}"]),
+                    lambda: parse_axis(f"noise.alpha1={value}"),
+                    lambda: parse_sets([f"noise.alpha1={value}"])):
+        with pytest.raises(ScenarioError) as err:
+            attempt()
+        messages.append(str(err.value))
+    assert all(m.endswith(f"noise.alpha1={value}: {expected}") for m in messages), messages
+    assert load(BASE, ["noise.alpha1=1"]).noise.alpha1 == parse_sets(["noise.alpha1=1"])[0][1]

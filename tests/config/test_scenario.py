@@ -103,7 +103,7 @@ def test_set_is_typed_by_the_key():
 
 
 def test_set_errors_are_the_same_as_in_a_file():
-    with pytest.raises(ScenarioError, match="robots.count=x: expected an integer"):
+    with pytest.raises(ScenarioError, match="--set robots.count=x: 'x' is not an integer"):
         loads(BASE, "s.toml", ("robots.count=x",))
     with pytest.raises(ScenarioError, match="robots.count = 1.5 has the wrong type"):
         loads(BASE, "s.toml", ("robots.count=1.5",))

@@ -290,6 +290,11 @@ def _value(s: Scenario, key: str) -> Any:
     return value
 
 
+def _within(key: str, overrides: set[str]) -> bool:
+    """Whether an override set ``key``: itself or a table holding it (``--set "noise={...}"``)."""
+    return any(key == o or key.startswith(o + ".") for o in overrides)
+
+
 def check_effect(s: Scenario, given: Iterable[str], overridden: Iterable[str] = ()) -> None:
     """Refuse, in one line, the first key in ``given`` (dotted keys the user set) that has
     no effect on scenario ``s`` (:data:`EFFECTS`).
@@ -303,7 +308,8 @@ def check_effect(s: Scenario, given: Iterable[str], overridden: Iterable[str] = 
         for rule in EFFECTS:
             if not _covers(rule, key) or rule.counts(s):
                 continue
-            if key not in overrides and overrides.intersection(rule.decided_by):
+            if not _within(key, overrides) and any(_within(d, overrides)
+                                                   for d in rule.decided_by):
                 continue
             value = _value(s, key)
             shown = value if value == "{...}" else _text(value)

@@ -107,3 +107,16 @@ def test_turning_emulation_off_by_an_override_lets_the_files_noise_keys_through(
     assert not s.hardware.emulate
     with pytest.raises(ScenarioError, match="hardware.slip = 0.0 has no effect"):
         load("segbot_box", ["hardware.emulate=false", "hardware.slip=0"])
+
+
+def test_an_inline_table_override_counts_as_setting_its_keys():
+    with pytest.raises(ScenarioError, match="avoidance.eta = 5.0 has no effect"):
+        load("thesis/robotics_to_illinois", ["avoidance={eta=5}"])
+
+
+
+def test_switching_the_engine_by_an_override_lets_the_files_other_engine_keys_through():
+    text = 'name = "x"\nengine = "continuous"\n[continuous]\nt_end = 5\n'
+    assert loads(text, overrides=["engine=discrete"]).engine == "discrete"
+    with pytest.raises(ScenarioError, match="continuous.t_end = 5.0 has no effect"):
+        loads(text.replace('"continuous"\n[', '"discrete"\n['))

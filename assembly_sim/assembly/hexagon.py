@@ -17,6 +17,7 @@ Poses are ``[x, y, angle]`` rows in the world frame (lengths, radians).
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from dataclasses import dataclass
@@ -31,6 +32,8 @@ __all__ = [
     "AssemblyScore",
     "assembly_score",
     "fitted_placement",
+    "placement_of",
+    "score_of",
     "slot_poses",
     "corner_points",
     "corner_spread",
@@ -52,9 +55,24 @@ def corner_points(poses: np.ndarray, half_diagonal: float = H) -> np.ndarray:
     """
     poses = np.asarray(poses, dtype=float)
     # part-frame (0, h) rotated by angle a is h * (-sin a, cos a)
-    offset = half_diagonal * np.stack([-np.sin(poses[:, 2]), np.cos(poses[:, 2])], axis=-1)
-    centre = poses[:, :2]
-    return np.stack([centre + offset, centre - offset], axis=1)
+    ox = half_diagonal * -np.sin(poses[:, 2])
+    oy = half_diagonal * np.cos(poses[:, 2])
+    out = np.empty((len(poses), 2, 2))
+    out[:, 0, 0] = poses[:, 0] + ox
+    out[:, 0, 1] = poses[:, 1] + oy
+    out[:, 1, 0] = poses[:, 0] - ox
+    out[:, 1, 1] = poses[:, 1] - oy
+    return out
+
+
+@functools.lru_cache(maxsize=8)
+def _choices(k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Every choice of one corner per part, in ``itertools.product`` order (2^k, k), and
+    the part index to pick them with (1, k): fixed per ``k``, made once."""
+    choices = np.array(list(itertools.product((0, 1), repeat=k)))
+    rows = np.arange(k)[None, :]
+    choices.flags.writeable = rows.flags.writeable = False
+    return choices, rows
 
 
 def corner_spread(poses: np.ndarray, half_diagonal: float = H) -> tuple[float, np.ndarray]:
@@ -76,8 +94,8 @@ def corner_spread(poses: np.ndarray, half_diagonal: float = H) -> tuple[float, n
         return math.inf, corners[:, 0]
     # every choice of one corner per part at once, in itertools.product order (the first
     # smallest spread wins, as a loop over the choices would pick it)
-    choices = np.array(list(itertools.product((0, 1), repeat=k)))
-    pts = corners[np.arange(k)[None, :], choices]                   # (2^k, k, 2)
+    choices, rows = _choices(k)
+    pts = corners[rows, choices]                                     # (2^k, k, 2)
     diff = pts[:, :, None, :] - pts[:, None, :, :]
     spreads = np.sqrt((diff * diff).sum(axis=-1)).max(axis=(1, 2))
     i = int(np.argmin(spreads))
@@ -150,6 +168,14 @@ def assembly_score(
     if poses.ndim != 2 or poses.shape[1] != 3:
         raise ValueError(f"part poses must have shape (k, 3), got {poses.shape}")
     spread, corners = corner_spread(poses, half_diagonal)
+    return score_of(poses, spread, corners, spread_tol, angle_tol_deg)
+
+
+def score_of(poses: np.ndarray, spread: float, corners: np.ndarray,
+             spread_tol: float = SPREAD_TOL, angle_tol_deg: float = ANGLE_TOL_DEG
+             ) -> AssemblyScore:
+    """:func:`assembly_score` from the :func:`corner_spread` of ``poses`` (``spread``,
+    ``corners``), for a caller that has it already: the same floats."""
     error = orientation_error_deg(poses[:, 2])
     centre = corners.mean(axis=0)
     return AssemblyScore(
@@ -173,10 +199,18 @@ def slot_poses(centre: tuple[float, float], rotation: float,
     >>> corner_spread(s)[0] < 1e-12, orientation_error_deg(s[:, 2]) < 1e-9
     (True, True)
     """
-    angles = rotation + 2.0 * math.pi * np.arange(3) / 3.0
+    angles = rotation + _THIRDS
     cx, cy = centre
-    return np.column_stack([cx + half_diagonal * np.sin(angles),
-                            cy - half_diagonal * np.cos(angles), angles])
+    out = np.empty((3, 3))
+    out[:, 0] = cx + half_diagonal * np.sin(angles)
+    out[:, 1] = cy - half_diagonal * np.cos(angles)
+    out[:, 2] = angles
+    return out
+
+
+#: the slots' directions from the first [rad]
+_THIRDS = 2.0 * math.pi * np.arange(3) / 3.0
+_THIRDS.flags.writeable = False
 
 
 def fitted_placement(poses: np.ndarray, half_diagonal: float = H
@@ -197,19 +231,34 @@ def fitted_placement(poses: np.ndarray, half_diagonal: float = H
     """
     poses = np.asarray(poses, dtype=float)
     _, corners = corner_spread(poses, half_diagonal)
+    return placement_of(poses, corners, half_diagonal)
+
+
+#: the slot orders :func:`fitted_placement` tries, in ``itertools.permutations`` order, and
+#: their slot directions ``2 pi k / 3`` (6, 3) [rad]
+_ORDERS = np.array(list(itertools.permutations(range(3))))
+_ORDER_SLOTS = 2.0 * math.pi * _ORDERS / 3.0
+_ORDER_SLOTS.flags.writeable = False
+
+
+def placement_of(poses: np.ndarray, corners: np.ndarray, half_diagonal: float = H
+                 ) -> tuple[tuple[float, float], float, np.ndarray]:
+    """:func:`fitted_placement` from the corners :func:`corner_spread` chose for ``poses``
+    (for a caller that has them already: the same floats)."""
     centre = corners.mean(axis=0)
     seen = np.arctan2(poses[:, 1] - centre[1], poses[:, 0] - centre[0]) + math.pi / 2
-    best = None
-    for order in itertools.permutations(range(3)):
-        slot = 2.0 * math.pi * np.array(order) / 3.0
-        z = np.exp(1j * (seen - slot)).mean()
-        if best is None or abs(z) > abs(best[0]):
-            best = (z, slot)
-    assert best is not None
-    z, slot = best
+    # every slot order at once: row r is what a loop over the orders computes for order r
+    # (each element the same operations; a row's mean sums its three in order)
+    zs = np.exp(1j * (seen[None, :] - _ORDER_SLOTS)).mean(axis=1)
+    sizes = [abs(z) for z in zs]  # the scalar abs: np.abs on the array may round otherwise
+    best = 0
+    for r in range(1, len(sizes)):  # the first largest wins, as in a loop (NaN never wins)
+        if sizes[r] > sizes[best]:
+            best = r
+    angle = float(np.angle(zs[best]))
     # the three slots turned by 120 degrees are the same hexagon: keep |rotation| <= 60
-    rotation = float(wrap(np.angle(z), 2.0 * math.pi / 3.0))
-    slot = (slot + float(np.angle(z)) - rotation) % (2.0 * math.pi)
+    rotation = float(wrap(angle, 2.0 * math.pi / 3.0))
+    slot = (_ORDER_SLOTS[best] + angle - rotation) % (2.0 * math.pi)
     slots = slot_poses((float(centre[0]), float(centre[1])), rotation, half_diagonal)
     # slots[k] with k = order[i] belongs to part i
     k = np.rint(slot / (2.0 * math.pi / 3.0)).astype(int) % 3

@@ -19,6 +19,11 @@ def wrap(angle: float | np.ndarray, period: float = 2.0 * math.pi) -> np.ndarray
     >>> round(float(wrap(3 * math.pi / 2)), 6), round(float(wrap(100.0, 60.0)), 6)
     (-1.570796, -20.0)
     """
+    if isinstance(angle, float) and isinstance(period, float) and period:
+        # one angle (the supervisor wraps several per control step): Python floats, the
+        # same floats as numpy's (float % is fmod, then the divisor's sign, in both)
+        a, p = float(angle), float(period)
+        return (a + p / 2) % p - p / 2
     out = (np.asarray(angle, dtype=float) + period / 2) % period - period / 2
     return float(out) if np.ndim(out) == 0 else out
 

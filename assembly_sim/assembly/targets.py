@@ -32,12 +32,16 @@ import numpy as np
 
 from ..config.geometry import is_hexagon_diamond, rotational_symmetry
 from ..config.parts import Part, Target
-from .hexagon import assembly_score, fitted_placement, slot_poses
+from .hexagon import corner_spread, placement_of, score_of, slot_poses
 from .poses import wrap
 
 __all__ = ["GroupGoal", "PartGoal", "Targets", "describe"]
 
 Outline = tuple[tuple[float, float], ...]
+#: a group's corner spread, its chosen corners (k, 2) and its fitted placement
+_Fit = tuple[float, np.ndarray, tuple[tuple[float, float], float, np.ndarray]]
+#: how many recent fits :meth:`Targets._fit` keeps
+_FITS_KEPT = 8
 
 
 @dataclass(frozen=True)
@@ -93,6 +97,11 @@ class Targets:
                       g.centre, g.rotation_deg,
                       g.position_tol, g.rotation_tol_deg, spread_tol, angle_tol_deg)
             for g in groups)
+        #: recent groups' corner spreads and fitted placements by their part poses (see
+        #: :meth:`_fit`)
+        self._fits: dict[tuple[bytes, tuple[int, ...], float], _Fit] = {}
+        #: placed groups' slots in every order, by group and rotation (see :meth:`_placed`)
+        self._placements: dict[tuple[GroupGoal, float], tuple[np.ndarray, np.ndarray]] = {}
 
     def __bool__(self) -> bool:
         return bool(self.singles or self.groups)
@@ -120,27 +129,68 @@ class Targets:
         out[2] = pose[2] + float(wrap(out[2] - pose[2], period))
         return out
 
+    def _fit(self, group: GroupGoal, mine: np.ndarray) -> _Fit:
+        """The corner spread, chosen corners and fitted placement of a group's part poses
+        ``mine`` (k, 3): :func:`hexagon.corner_spread` and :func:`hexagon.fitted_placement`.
+
+        A closed-loop run asks for them several times per control step for the same poses
+        (the settle phase's aims, then whether it is through) and each step the parts
+        held still; they are pure functions of the poses' floats, so the recent ones are
+        kept by those floats' bytes. The arrays kept are read-only.
+        """
+        key = (mine.tobytes(), mine.shape, group.half_diagonal)
+        hit = self._fits.get(key)
+        if hit is None:
+            spread, corners = corner_spread(mine, group.half_diagonal)
+            fit = placement_of(mine, corners, group.half_diagonal)
+            corners.flags.writeable = fit[2].flags.writeable = False
+            hit = (spread, corners, fit)
+            if len(self._fits) >= _FITS_KEPT:
+                del self._fits[next(iter(self._fits))]  # the oldest
+            self._fits[key] = hit
+        return hit
+
     def _slots(self, group: GroupGoal, parts: np.ndarray, fitted: bool,
                fit: tuple[tuple[float, float], float, np.ndarray] | None = None
                ) -> tuple[dict[int, np.ndarray], tuple[float, float], float]:
         mine = parts[list(group.parts)]
         if fitted or group.centre is None or group.rotation_deg is None:
-            fit = fit or fitted_placement(mine, group.half_diagonal)
+            fit = fit or self._fit(group, mine)[2]
         if fitted or group.centre is None:
             assert fit is not None
             centre, rotation, slots = fit
-            return ({j: slots[i] for i, j in enumerate(group.parts)}, centre, rotation)
+            return ({j: slots[i].copy() for i, j in enumerate(group.parts)}, centre, rotation)
         rotation = math.radians(group.rotation_deg) if group.rotation_deg is not None else \
             fit[1]  # type: ignore[index]
-        slots = slot_poses(group.centre, rotation, group.half_diagonal)
-        best: tuple[float, tuple[int, ...]] | None = None
-        for order in itertools.permutations(range(len(group.parts))):
-            cost = float(np.hypot(*(mine[:, :2] - slots[list(order), :2]).T).sum())
-            if best is None or cost < best[0]:
-                best = (cost, order)
-        assert best is not None
-        out = {j: self._near(parts[j], slots[best[1][i]], j) for i, j in enumerate(group.parts)}
+        orders, ordered = self._placed(group, rotation)
+        # each order's cost (the parts' distances to their slots, summed) at once: row r
+        # is the sum over order r a loop over the orders computes, the same floats
+        d = mine[None, :, :2] - ordered[:, :, :2]
+        costs = np.hypot(d[..., 0], d[..., 1]).sum(axis=1).tolist()
+        best = 0
+        for r in range(1, len(costs)):  # the first cheapest wins (NaN never does)
+            if costs[r] < costs[best]:
+                best = r
+        slots = ordered[best]
+        out = {j: self._near(parts[j], slots[i], j) for i, j in enumerate(group.parts)}
         return out, group.centre, rotation
+
+    def _placed(self, group: GroupGoal, rotation: float) -> tuple[np.ndarray, np.ndarray]:
+        """A placed group's slot orders (``itertools.permutations`` order, (m, k)) and its
+        slots in each order (m, k, 3): fixed by the target (and ``rotation``, the fitted
+        one when the target gives none), so made once per rotation."""
+        key = (group, rotation)
+        hit = self._placements.get(key)
+        if hit is None:
+            assert group.centre is not None
+            orders = np.array(list(itertools.permutations(range(len(group.parts)))), dtype=int)
+            ordered = slot_poses(group.centre, rotation, group.half_diagonal)[orders]
+            orders.flags.writeable = ordered.flags.writeable = False
+            hit = (orders, ordered)
+            if len(self._placements) >= _FITS_KEPT:
+                del self._placements[next(iter(self._placements))]
+            self._placements[key] = hit
+        return hit
 
     # -- the summary's assembly block -------------------------------------------------
 
@@ -188,9 +238,9 @@ class Targets:
 
     def _group(self, group: GroupGoal, parts: np.ndarray, scale: float) -> dict[str, Any]:
         mine = parts[list(group.parts)]
-        score = assembly_score(mine, scale * group.spread_tol, scale * group.angle_tol_deg,
-                               group.half_diagonal)
-        fit = fitted_placement(mine, group.half_diagonal)
+        spread, corners, fit = self._fit(group, mine)
+        score = score_of(mine, spread, corners, scale * group.spread_tol,
+                       scale * group.angle_tol_deg)
         slots, centre, rotation = self._slots(group, parts, fitted=False, fit=fit)
         block: dict[str, Any] = {"kind": group.kind, "parts": list(group.parts),
                                  **score.to_dict(), "formed": score.success}

@@ -550,7 +550,10 @@ def parse_value(text: str, hint: Any, where: str) -> Any:
         raise ScenarioError(f"{where}: {text!r} is not {describe(hint)}") from None
     floats = (float, float | None)
     if hint in floats and isinstance(value, int) and not isinstance(value, bool):
-        value = float(value)
+        try:
+            value = float(value)
+        except OverflowError:  # 10**400: left for the key's range check to name
+            pass
     return value
 
 

@@ -64,3 +64,9 @@ def test_one_run_is_singular_and_a_finished_folder_says_complete(tmp_path, capsy
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert "(1 of 1 rows); it is complete" in err and "--resume to run the rest" not in err
+
+
+def test_an_integer_beyond_a_float_on_a_grid_is_out_of_range():
+    huge = "1" + "0" * 400  # float() of it overflows: it must not escape as OverflowError
+    with pytest.raises(ScenarioError, match="noise.alpha1.* is out of range"):
+        build_sweep("thesis/robotics_to_illinois", [f"noise.alpha1={huge}"], None, [])

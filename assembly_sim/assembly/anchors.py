@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .poses import to_local, to_world, wrap
+from .poses import Placed, to_local, to_world, wrap
 
 __all__ = ["AnchorFrame", "detour", "segment_polygon_distance"]
 
@@ -70,6 +70,20 @@ class AnchorFrame:
     def distance(self, pose: np.ndarray, robot: np.ndarray) -> float:
         """How far ``robot`` (world) is from the anchor placed at ``pose``."""
         return float(np.linalg.norm(to_world(pose, self.point) - robot))
+
+    def world(self, placed: Placed) -> np.ndarray:
+        """The anchor in the world, its part's frame ``placed`` (:func:`poses.to_world`)."""
+        return placed.world(float(self.point[0]), float(self.point[1]))
+
+    def side_at(self, placed: Placed, robot: np.ndarray) -> float:
+        """:meth:`side`, the part's frame ``placed`` once for all its anchors."""
+        return float(np.dot(placed.local(robot) - self.edge_point, self.normal))
+
+    def distance_at(self, placed: Placed, robot: np.ndarray) -> float:
+        """:meth:`distance`, the part's frame ``placed`` once for all its anchors (the
+        norm as ``np.linalg.norm`` takes it: the square root of the vector's dot)."""
+        d = self.world(placed) - robot
+        return math.sqrt(d.dot(d))
 
 
 def _point_segment(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-__all__ = ["pose_distance", "to_local", "to_world", "wrap"]
+__all__ = ["Placed", "pose_distance", "to_local", "to_world", "wrap"]
 
 
 def wrap(angle: float | np.ndarray, period: float = 2.0 * math.pi) -> np.ndarray | float:
@@ -41,6 +41,33 @@ def to_world(pose: np.ndarray, points: np.ndarray) -> np.ndarray:
         return np.array([float(pose[0]) + c * u - s * v, float(pose[1]) + s * u + c * v])
     return np.stack([pose[0] + c * p[..., 0] - s * p[..., 1],
                      pose[1] + s * p[..., 0] + c * p[..., 1]], axis=-1)
+
+
+class Placed:
+    """One pose's frame with its cosine and sine computed once, for several single points:
+    :meth:`world` and :meth:`local` give the same floats as :func:`to_world` and
+    :func:`to_local` of one point (the supervisor places a few per part each step).
+
+    >>> Placed(np.array([1.0, 2.0, math.pi / 2])).world(1.0, 0.0).round(12).tolist()
+    [1.0, 3.0]
+    """
+
+    __slots__ = ("c", "s", "x", "y")
+
+    def __init__(self, pose: np.ndarray) -> None:
+        self.x, self.y = float(pose[0]), float(pose[1])
+        self.c, self.s = math.cos(float(pose[2])), math.sin(float(pose[2]))
+
+    def world(self, u: float, v: float) -> np.ndarray:
+        """The part-frame point ``(u, v)`` in the world (2,)."""
+        c, s = self.c, self.s
+        return np.array([self.x + c * u - s * v, self.y + s * u + c * v])
+
+    def local(self, point: np.ndarray) -> np.ndarray:
+        """The world ``point`` (2,) in the part frame (2,)."""
+        c, s = self.c, self.s
+        x, y = float(point[0]) - self.x, float(point[1]) - self.y
+        return np.array([c * x + s * y, -s * x + c * y])
 
 
 def to_local(pose: np.ndarray, points: np.ndarray) -> np.ndarray:

@@ -68,7 +68,7 @@ from ..core.contracts import EpsilonBelief, Poses
 from ..core.errors import ScenarioError
 from .anchors import AnchorFrame, detour
 from .checks import CheckedPhase
-from .poses import pose_distance, to_world, wrap
+from .poses import Placed, pose_distance, to_world, wrap
 from .targets import Targets
 
 __all__ = ["Route", "Supervisor"]
@@ -182,6 +182,7 @@ class PhasePaths:
         arcs: list[tuple[int, np.ndarray, Any]] = []
         #: a polyline per robot: (robot, path (m, 2), its ends along it (m,))
         self.polylines: list[tuple[int, np.ndarray, np.ndarray]] = []
+        self._interp: list[tuple[int, np.ndarray, np.ndarray, np.ndarray]] = []
         #: robots whose goal is a fixed point other than their start (a jump to a hold)
         fixed: list[tuple[int, np.ndarray]] = []
         for i, spec in enumerate(segments):
@@ -203,6 +204,8 @@ class PhasePaths:
                     fixed.append((i, path[0]))
                 else:
                     self.polylines.append((i, path, ends))
+                    # np.interp takes contiguous copies of strided columns: made once
+                    self._interp.append((i, ends, path[:, 0].copy(), path[:, 1].copy()))
             elif spec.start is not None:  # a hold from a jump's start
                 fixed.append((i, here))
         base = self.start.copy()
@@ -243,10 +246,10 @@ class PhasePaths:
             a = np.radians(self._arc_start + s * self._arc_sweep)
             out[self._arc_robots] = self._arc_centres + self._arc_radius[:, None] * np.stack(
                 [np.cos(a), np.sin(a)], axis=-1)
-        for i, path, ends in self.polylines:  # Polyline: constant speed along the path
+        for i, ends, xs, ys in self._interp:  # Polyline: constant speed along the path
             at = np.array([s]) * ends[-1]
-            out[i, 0] = np.interp(at, ends, path[:, 0])[0]
-            out[i, 1] = np.interp(at, ends, path[:, 1])[0]
+            out[i, 0] = np.interp(at, ends, xs)[0]
+            out[i, 1] = np.interp(at, ends, ys)[0]
         return out
 
 
@@ -291,6 +294,8 @@ class _PhaseState:
     start: np.ndarray            # goals when it started (n, 2)
     deadline: int                # control step of its deadline
     paths: PhasePaths            # its path segments from ``start``
+    anchored: bool = False       # the phase's ``anchored``, looked up once
+    duration: int = 1            # its nominal length [goal steps]
     repeats: int = 0
     teams: list[_Team] = field(default_factory=list)
     settled: bool = False
@@ -363,7 +368,9 @@ class Supervisor:
             earlier = max((k for k in self.cache if k <= step), default=min(self.cache))
             return self.cache[earlier]
         x, y, _ = poses if poses is not None else self.robots_now()
-        robots = np.column_stack([np.asarray(x, dtype=float), np.asarray(y, dtype=float)])
+        x = np.asarray(x, dtype=float)
+        robots = np.empty((len(x), 2))
+        robots[:, 0], robots[:, 1] = x, np.asarray(y, dtype=float)
         goals = self._evaluate(step, robots)
         goals.flags.writeable = False
         self.cache[step] = goals
@@ -408,7 +415,8 @@ class Supervisor:
         phase = self.phases[index]
         control_steps = math.ceil(self._duration(index) / self.per)
         state = _PhaseState(index, step, start.copy(), step + control_steps,
-                            PhasePaths(phase.segments, start))
+                            PhasePaths(phase.segments, start), phase.anchored,
+                            self._duration(index))
         if phase.anchored:
             state.teams = self._teams(phase, robots)
         self._state = state
@@ -469,15 +477,14 @@ class Supervisor:
             state = self._state
             if state is None:
                 return self._final.copy()
-            phase = self.phases[state.index]
-            if not phase.anchored:
+            if not state.anchored:
                 j = self.per * (step - state.began)
-                duration = self._duration(state.index)
+                duration = state.duration
                 if j >= duration:
                     self._finish(step, "elapsed", state.paths.at(1.0))
                     continue
                 return state.paths.at(j / duration)
-            goals, finished = self._anchored(step, phase, state, robots)
+            goals, finished = self._anchored(step, self.phases[state.index], state, robots)
             if finished is not None:
                 self._finish(step, finished, goals)
                 continue
@@ -656,8 +663,10 @@ class Supervisor:
         for team in movers:
             pose = parts[team.part]
             if team.mode == "push":
+                placed = Placed(pose)
                 for i, frame in zip(team.robots, team.anchors, strict=True):
-                    far, side = frame.distance(pose, robots[i]), frame.side(pose, robots[i])
+                    far = frame.distance_at(placed, robots[i])
+                    side = frame.side_at(placed, robots[i])
                     if far > spec.lost or side < -spec.lost_side:
                         what = (f"{far:.2f} from its anchor" if far > spec.lost
                                 else f"{-side:.2f} behind its edge")
@@ -697,9 +706,9 @@ class Supervisor:
             dist = max(float(np.hypot(*dxy)), team.radius * abs(dth))
             f = min(1.0, lead / max(dist, 1e-12))
             stepped = np.array([pose[0] + f * dxy[0], pose[1] + f * dxy[1], pose[2] + f * dth])
+            placed, moved = Placed(pose), Placed(stepped)
             for i, frame in zip(team.robots, team.anchors, strict=True):
-                here = to_world(pose, frame.point)
-                there = to_world(stepped, frame.point)
+                here, there = frame.world(placed), frame.world(moved)
                 goals[i] = here + (there - here) * (1.0 / eps[i]) ** spec.lead_eps_power
         return False
 

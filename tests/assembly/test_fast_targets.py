@@ -224,3 +224,25 @@ def test_kept_fits_are_not_changed_by_their_users():
     first[0][:] = 99.0  # a caller changing what it got
     again = targets.poses(p, fitted=True)
     assert same(again[0], plain_fitted_placement(p, hexagon.H)[2][0])
+
+
+def test_placed_frames_and_anchor_distances_are_the_plain_definitions():
+    """``poses.Placed`` (a frame's cos and sin once) and the anchors' ``*_at`` forms give
+    the floats ``to_world``/``to_local`` and ``np.linalg.norm`` give."""
+    from assembly_sim.assembly.anchors import AnchorFrame
+    from assembly_sim.assembly.poses import Placed, to_local, to_world
+
+    rng = np.random.default_rng(17)
+    outline = np.array(hexagon_outline())
+    for _ in range(3000):
+        pose = rng.normal(0.0, 10.0 ** rng.uniform(-3, 3), 3)
+        point = rng.normal(0.0, 10.0 ** rng.uniform(-3, 3), 2)
+        robot = pose[:2] + rng.normal(0.0, 10.0 ** rng.uniform(-6, 2), 2)
+        placed = Placed(pose)
+        assert same(placed.world(float(point[0]), float(point[1])), to_world(pose, point))
+        assert same(placed.local(robot), to_local(pose, robot))
+        frame = AnchorFrame.of(outline, (float(point[0]), float(point[1])))
+        assert same(frame.world(placed), to_world(pose, frame.point))
+        assert same(frame.distance_at(placed, robot),
+                    float(np.linalg.norm(to_world(pose, frame.point) - robot)))
+        assert same(frame.side_at(placed, robot), frame.side(pose, robot))

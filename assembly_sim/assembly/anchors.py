@@ -75,6 +75,10 @@ class AnchorFrame:
         """The anchor in the world, its part's frame ``placed`` (:func:`poses.to_world`)."""
         return placed.world(float(self.point[0]), float(self.point[1]))
 
+    def world_xy(self, placed: Placed) -> tuple[float, float]:
+        """:meth:`world` as two floats."""
+        return placed.world_xy(float(self.point[0]), float(self.point[1]))
+
     def side_at(self, placed: Placed, robot: np.ndarray) -> float:
         """:meth:`side`, the part's frame ``placed`` once for all its anchors."""
         return float(np.dot(placed.local(robot) - self.edge_point, self.normal))

@@ -54,7 +54,7 @@ class Placed:
 
     __slots__ = ("c", "s", "x", "y")
 
-    def __init__(self, pose: np.ndarray) -> None:
+    def __init__(self, pose: np.ndarray | tuple[float, float, float]) -> None:
         self.x, self.y = float(pose[0]), float(pose[1])
         self.c, self.s = math.cos(float(pose[2])), math.sin(float(pose[2]))
 
@@ -62,6 +62,11 @@ class Placed:
         """The part-frame point ``(u, v)`` in the world (2,)."""
         c, s = self.c, self.s
         return np.array([self.x + c * u - s * v, self.y + s * u + c * v])
+
+    def world_xy(self, u: float, v: float) -> tuple[float, float]:
+        """:meth:`world` as two floats."""
+        c, s = self.c, self.s
+        return self.x + c * u - s * v, self.y + s * u + c * v
 
     def local(self, point: np.ndarray) -> np.ndarray:
         """The world ``point`` (2,) in the part frame (2,)."""

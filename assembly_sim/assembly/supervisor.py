@@ -55,6 +55,7 @@ the same seed gives the same re-plans.
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -90,6 +91,18 @@ class Route:
         self.s = 0.0
         self._rows = [tuple(float(v) for v in row) for row in self.poses]  # for advance
         self._ends = [float(v) for v in self.ends]
+        self._legs = len(self.poses) - 1
+        # bisect finds the leg as np.searchsorted does while every end is a number (numpy
+        # sorts NaN last, bisect's comparisons would not)
+        self._bisect = all(math.isfinite(e) for e in self._ends)
+
+    def _leg(self, s: float) -> int:
+        """The leg route length ``s`` is on (the last one from its end on)."""
+        if self._bisect:
+            found = bisect.bisect_right(self._ends, s)
+        else:
+            found = int(np.searchsorted(self.ends, s, side="right"))
+        return min(found - 1, self._legs - 1)
 
     @property
     def length(self) -> float:
@@ -105,21 +118,25 @@ class Route:
 
     def point(self, s: float) -> np.ndarray:
         """The pose at route length ``s`` (clamped to the route)."""
-        if self.legs == 0:
+        if self._legs == 0:
             return self.poses[0].copy()
-        s = min(max(s, 0.0), self.length)
-        a = min(int(np.searchsorted(self.ends, s, side="right")) - 1, self.legs - 1)
-        span = self.ends[a + 1] - self.ends[a]
-        t = (s - self.ends[a]) / span if span > 0 else 1.0
-        return self.poses[a] + t * (self.poses[a + 1] - self.poses[a])
+        ends = self._ends
+        s = min(max(s, 0.0), ends[-1])
+        a = self._leg(s)
+        span = ends[a + 1] - ends[a]
+        t = (s - ends[a]) / span if span > 0 else 1.0
+        # poses[a] + t (poses[a + 1] - poses[a]), a float at a time
+        (x0, y0, a0), (x1, y1, a1) = self._rows[a], self._rows[a + 1]
+        return np.array([x0 + t * (x1 - x0), y0 + t * (y1 - y0), a0 + t * (a1 - a0)])
 
     def tau(self) -> float:
         """Progress in legs: the leg index plus the fraction of it done."""
-        if self.legs == 0:
+        if self._legs == 0:
             return 0.0
-        a = min(int(np.searchsorted(self.ends, self.s, side="right")) - 1, self.legs - 1)
-        span = self.ends[a + 1] - self.ends[a]
-        return a + ((self.s - self.ends[a]) / span if span > 0 else 1.0)
+        ends = self._ends
+        a = self._leg(self.s)
+        span = ends[a + 1] - ends[a]
+        return a + ((self.s - ends[a]) / span if span > 0 else 1.0)
 
     def advance(self, pose: np.ndarray, window: float) -> None:
         """Move the progress to the route pose closest to ``pose``, searching at most
@@ -689,27 +706,32 @@ class Supervisor:
             return True
         approaching = [t for t in movers if t.mode == "approach"]
         self._approach(approaching, parts, robots, goals, stand=spec.standoff)
-        routed = [t for t in movers if t.route is not None]
-        slowest = min((t.route.tau() for t in routed), default=0.0)  # type: ignore[union-attr]
+        # each route's progress, once (nothing moves it until the next step's aims)
+        taus = {t.part: t.route.tau() for t in movers if t.route is not None}
+        slowest = min(taus.values(), default=0.0)
         for team in movers:
             if team.mode == "approach":
                 continue
             aim, remaining = aims[team.part]
-            ahead = team.route is not None and team.route.tau() > slowest + spec.sync
+            ahead = team.route is not None and taus[team.part] > slowest + spec.sync
             if approaching or ahead:
                 self._hold(team, parts, goals)
                 continue
             lead = min(spec.lead, max(spec.lead_min, spec.lead_gain * remaining))
             pose = parts[team.part]
-            dxy = aim[:2] - pose[:2]
-            dth = float(aim[2] - pose[2])
-            dist = max(float(np.hypot(*dxy)), team.radius * abs(dth))
+            # the part stepped ``lead`` towards its aim, in floats (numpy's scalar
+            # arithmetic gives the same)
+            (px, py, pa), (ax, ay, aa) = pose.tolist(), aim.tolist()
+            dx, dy, dth = ax - px, ay - py, aa - pa
+            dist = max(float(np.hypot(dx, dy)), team.radius * abs(dth))
             f = min(1.0, lead / max(dist, 1e-12))
-            stepped = np.array([pose[0] + f * dxy[0], pose[1] + f * dxy[1], pose[2] + f * dth])
-            placed, moved = Placed(pose), Placed(stepped)
+            placed, moved = Placed(pose), Placed((px + f * dx, py + f * dy, pa + f * dth))
             for i, frame in zip(team.robots, team.anchors, strict=True):
-                here, there = frame.world(placed), frame.world(moved)
-                goals[i] = here + (there - here) * (1.0 / eps[i]) ** spec.lead_eps_power
+                # here + (there - here) * gain, a float at a time
+                hx, hy = frame.world_xy(placed)
+                tx, ty = frame.world_xy(moved)
+                gain = float((1.0 / eps[i]) ** spec.lead_eps_power)
+                goals[i] = (hx + (tx - hx) * gain, hy + (ty - hy) * gain)
         return False
 
     def _hold(self, team: _Team, parts: np.ndarray, goals: np.ndarray) -> None:

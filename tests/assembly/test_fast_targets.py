@@ -246,3 +246,38 @@ def test_placed_frames_and_anchor_distances_are_the_plain_definitions():
         assert same(frame.distance_at(placed, robot),
                     float(np.linalg.norm(to_world(pose, frame.point) - robot)))
         assert same(frame.side_at(placed, robot), frame.side(pose, robot))
+
+
+def test_route_points_and_progress_are_the_numpy_definitions():
+    """``Route.point``/``tau`` find the leg with bisect on floats; the definition is
+    np.searchsorted and numpy rows (also for routes with legs of no length)."""
+    from assembly_sim.assembly.supervisor import Route
+
+    def plain_point(route, s):
+        if route.legs == 0:
+            return route.poses[0].copy()
+        s = min(max(s, 0.0), route.length)
+        a = min(int(np.searchsorted(route.ends, s, side="right")) - 1, route.legs - 1)
+        span = route.ends[a + 1] - route.ends[a]
+        t = (s - route.ends[a]) / span if span > 0 else 1.0
+        return route.poses[a] + t * (route.poses[a + 1] - route.poses[a])
+
+    def plain_tau(route):
+        if route.legs == 0:
+            return 0.0
+        a = min(int(np.searchsorted(route.ends, route.s, side="right")) - 1, route.legs - 1)
+        span = route.ends[a + 1] - route.ends[a]
+        return a + ((route.s - route.ends[a]) / span if span > 0 else 1.0)
+
+    rng = np.random.default_rng(23)
+    for n in range(300):
+        poses = rng.normal(0.0, 5.0, (1 + n % 6, 3))
+        if n % 4 == 0 and len(poses) > 2:
+            poses[2] = poses[1]  # a leg of no length
+        route = Route(poses, rng.uniform(0.5, 3.0))
+        ss = list(rng.uniform(-1.0, route.length + 1.0, 20)) + list(route.ends) + [
+            0.0, route.length, math.nan]
+        for s in ss:
+            assert same(route.point(s), plain_point(route, s)), (n, s)
+            route.s = s
+            assert same(route.tau(), plain_tau(route)), (n, s)

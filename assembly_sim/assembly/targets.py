@@ -102,6 +102,8 @@ class Targets:
         self._fits: dict[tuple[bytes, tuple[int, ...], float], _Fit] = {}
         #: placed groups' slots in every order, by group and rotation (see :meth:`_placed`)
         self._placements: dict[tuple[GroupGoal, float], tuple[np.ndarray, np.ndarray]] = {}
+        #: recent :meth:`met` answers by the part poses and scale
+        self._met: dict[tuple[bytes, tuple[int, ...], float], tuple[bool, str]] = {}
 
     def __bool__(self) -> bool:
         return bool(self.singles or self.groups)
@@ -262,7 +264,23 @@ class Targets:
 
     def met(self, parts: np.ndarray, scale: float = 1.0) -> tuple[bool, str]:
         """Whether ``parts`` meet every target (each tolerance times ``scale``), and if
-        not, the worst miss in words."""
+        not, the worst miss in words.
+
+        A pure function of the poses' floats and ``scale``: a settling assembly's parts
+        often hold still from one control step to the next, so the recent answers are
+        kept by those floats' bytes.
+        """
+        parts = np.asarray(parts, dtype=float)
+        key = (parts.tobytes(), parts.shape, float(scale))
+        hit = self._met.get(key)
+        if hit is None:
+            hit = self._verdict(parts, scale)
+            if len(self._met) >= _FITS_KEPT:
+                del self._met[next(iter(self._met))]  # the oldest
+            self._met[key] = hit
+        return hit
+
+    def _verdict(self, parts: np.ndarray, scale: float) -> tuple[bool, str]:
         report = self.report(parts, scale)
         if report["success"]:
             return True, "every target met"

@@ -76,6 +76,9 @@ def plain_fitted_placement(p, h):
 class PlainTargets(Targets):
     """:class:`Targets` with nothing kept and each slot order tried in a loop."""
 
+    def met(self, parts, scale=1.0):
+        return self._verdict(np.asarray(parts, dtype=float), scale)
+
     def _fit(self, group, mine):
         spread, corners = plain_corner_spread(mine, group.half_diagonal)
         return spread, corners, plain_fitted_placement(mine, group.half_diagonal)

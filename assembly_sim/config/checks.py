@@ -209,6 +209,13 @@ def _check_masses(s: Scenario, parts: tuple[Part, ...],
         raise ScenarioError(f"physics.robot_radius = {r:g} and physics.robot_density = "
                             f"{p.robot_density:g} give robots a mass of {mass:g}: too small "
                             "for the physics engine; make them larger")
+    # the speed a robot loses per physics step, friction / inertia x dt (physics.plant
+    # divides by it), for its mass and its moment of inertia
+    losses = (p.friction / mass * p.dt, p.friction / (mass * r * r / 2) * p.dt)
+    if not all(tiny <= loss < math.inf for loss in losses) or p.friction * p.dt < tiny:
+        raise ScenarioError(f"physics.friction = {p.friction:g} and physics.dt = {p.dt:g} "
+                            f"make the speed a robot loses per physics step {min(losses):g}: "
+                            "too small for the physics engine; make them larger")
     for i, (part, outline) in enumerate(zip(parts, outlines, strict=True)):
         area = abs(sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1)
                        in zip(outline, outline[1:] + outline[:1], strict=True))) / 2

@@ -38,9 +38,12 @@ def test_run_with_a_tiny_word_goal() -> None:
 @pytest.mark.parametrize("overrides", [
     {"physics.robot_radius": 5e-324},   # mass 0: ZeroDivisionError in the timing check
     {"physics.part_density": 5e-324},   # part mass 0: NaN poses at physics step 18
+    # friction / mass x dt underflows to 0 once wait_factor lets the wait check pass:
+    # ZeroDivisionError in physics.plant._solved_floats (soak --extremes --seed 3)
+    {"physics.friction": 5e-324, "physics.wait_factor": 1e-300},
 ])
-def test_massless_bodies_are_refused_at_load(overrides: dict[str, float]) -> None:
-    with pytest.raises(a.ScenarioError, match="mass"):
+def test_underflowing_physics_is_refused_at_load(overrides: dict[str, float]) -> None:
+    with pytest.raises(a.ScenarioError, match="mass|friction"):
         a.load("assembly_hexagon", {"steps": 3, **overrides})
 
 

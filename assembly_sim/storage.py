@@ -527,7 +527,63 @@ def read_summary(run_dir: str | Path) -> dict[str, Any]:
             raise ScenarioError(f"{path}: {key} = {json.dumps(value)[:80]}: expected "
                                 '{"in": "history.npz", "keys": [array names]} and optionally '
                                 '"row": -1')
+    _check_shapes(path, data)
     return data
+
+
+#: inline rows the readers (plot, golden, view) take apart: key -> the row's fields
+_ROWS = {"robots_final": "[x, y, theta]", "goals_final": "[x, y]", "parts_final": "[x, y, angle]"}
+
+
+def _number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _rows_of(value: Any, width: int) -> bool:
+    return isinstance(value, list) and all(
+        isinstance(row, list) and len(row) == width and all(map(_number, row)) for row in value)
+
+
+def _outline(value: Any) -> bool:
+    return _rows_of(value, 2) and len(value) >= 3
+
+
+def _check_shapes(path: Path, data: Mapping[str, Any]) -> None:
+    """The inline per-robot rows, ``parts_final`` and the ``world`` block have the shapes
+    the readers index (a damaged file is one line, not an IndexError in a plot)."""
+    def bad(key: str, value: Any, expected: str) -> ScenarioError:
+        return ScenarioError(f"{path}: {key} = {json.dumps(value)[:60]}: expected {expected}")
+
+    for key, fields in _ROWS.items():
+        value = data.get(key)
+        if value is not None and not isinstance(value, dict) \
+                and not _rows_of(value, fields.count(",") + 1):
+            raise bad(key, value, f"a list of {fields} rows of numbers")
+    eps = data.get("epsilon")
+    if eps is not None and not isinstance(eps, dict) \
+            and not (isinstance(eps, list) and all(map(_number, eps))):
+        raise bad("epsilon", eps, "a list of numbers, one a robot")
+    world = data.get("world")
+    if world is None:
+        return
+    if not isinstance(world, dict):
+        raise bad("world", world, "an object with box, robot_radius and the parts' outlines")
+    for key, ok, expected in (
+            ("box", lambda v: isinstance(v, list) and len(v) == 4 and all(map(_number, v))
+             and all(map(math.isfinite, v)), "[xmin, ymin, xmax, ymax]"),
+            ("robot_radius", _number, "a number"),
+            ("part_vertices", _outline, "an outline [[x, y], ...] of 3 or more points"),
+            ("diamond", _outline, "an outline [[x, y], ...] of 3 or more points"),  # run/1
+            ("parts_vertices", lambda v: v is None or (isinstance(v, list)
+                                                        and all(map(_outline, v))),
+             "one outline [[x, y], ...] a part")):
+        if key in world and not ok(world[key]):
+            raise bad(f"world.{key}", world[key], expected)
+    parts = data.get("parts_final")
+    shared = "part_vertices" in world or "diamond" in world
+    if parts and not shared and len(world.get("parts_vertices") or ()) < len(parts):
+        raise bad("parts_final", parts, "an outline for each part in world.part_vertices "
+                                        "or world.parts_vertices")
 
 
 def _pointer(value: dict[str, Any]) -> bool:

@@ -6,10 +6,7 @@ summary; a damaged one must be a one-line error, exit 2, with nothing written. F
 a CLI fuzz of run folders: each case below was exit 70 (ValueError, TypeError,
 IndexError in ``core.results.per_robot`` / ``render.plot``).
 
-The fix belongs to ``storage.read_summary`` (check these keys' shapes, as it checks
-``steps``) or to the readers in ``render/``: not owned by the soak task, so reported to
-the lead and xfailed here until then (not strict: the cases pass once it lands; then
-drop the marker).
+``storage.read_summary`` checks these shapes (``_check_shapes``).
 """
 
 from __future__ import annotations
@@ -50,8 +47,6 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     return made
 
 
-@pytest.mark.xfail(reason="reported to the lead: storage.read_summary / render readers do "
-                          "not check these shapes (exit 70)", strict=False)
 @pytest.mark.parametrize("damage", sorted(DAMAGE))
 def test_plot_final_of_a_damaged_summary(damage: str, runs: dict[str, Path],
                                    tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -2,7 +2,8 @@
 
 Usage::
 
-    .venv/bin/python tools/probe_chipmunk_scaling.py [--bodies 100 1000] [--steps 1500] [--json]
+    .venv/bin/python tools/probe_chipmunk_scaling.py [--bodies 100 1000] [--steps 1500]
+        [--rounds 3] [--json]
 
 A raw pymunk world, no assembly_sim in it, so that only chipmunk is measured: n discs of
 radius 1 in a square grid 2.1 apart, in a box just around the grid (so the density
@@ -21,10 +22,11 @@ the swarm's robots do. Each variant is one knob pymunk exposes:
   solver, stepped by its own ``Space.step``.
 
 Printed per variant and size: the process CPU time per step (all threads) and the wall
-time per step, the steps alone, medians of 3 runs; the growth from the smallest to the
-largest size; colliding pairs per disc (the work per body, which should not grow); and
-whether the 3 runs ended with bit-identical body positions (the project's determinism
-rule: a variant that is not deterministic cannot be used, whatever its speed).
+time per step, the steps alone, medians over ``--rounds`` interleaved rounds (see
+``probe``); the growth from the smallest to the largest size; colliding pairs per disc
+(the work per body, which should not grow); and whether all the runs ended with
+bit-identical body positions (the project's determinism rule: a variant that is not
+deterministic cannot be used, whatever its speed).
 """
 
 from __future__ import annotations
@@ -100,20 +102,33 @@ def one_run(n: int, variant: str, steps: int) -> tuple[float, float, float, str]
 VARIANTS = ("tree", "hash_2", "hash_4", "random_order", "threads_2")
 
 
-def probe(sizes: list[int], steps: int, verbose: bool) -> dict[str, Any]:
-    """Every variant at every size: the JSON that ``--json`` prints."""
+def probe(sizes: list[int], steps: int, verbose: bool, rounds: int = 3) -> dict[str, Any]:
+    """Every variant at every size: the JSON that ``--json`` prints.
+
+    ``rounds`` rounds each run every variant at every size in turn, so that a noisy
+    neighbour hits them alike; below 1000 bodies a round runs a size 1000 / n times, so
+    that each size gets as much stepping (the 100-disc runs are short: one alone is at
+    the mercy of a single interruption). Per (variant, size): the median of all its runs.
+    """
+    runs: dict[tuple[str, int], list[tuple[float, float, float, str]]] = {}
+    for _ in range(rounds):
+        for variant in VARIANTS:
+            for n in sizes:
+                for _ in range(max(1, round(1000 / n))):
+                    runs.setdefault((variant, n), []).append(one_run(n, variant, steps))
     if verbose:
         print(f"{'variant':>12} {'bodies':>6} {'cpu us/step':>11} {'wall us/step':>12} "
               f"{'growth':>6} {'contacts':>8} deterministic")
-    out: dict[str, Any] = {"bodies": sizes, "steps": steps, "variants": {}}
+    out: dict[str, Any] = {"bodies": sizes, "steps": steps, "rounds": rounds, "variants": {}}
     for variant in VARIANTS:
         rows = []
         for n in sizes:
-            runs = [one_run(n, variant, steps) for _ in range(3)]
-            rows.append({"bodies": n, "cpu_us": 1e6 * statistics.median(r[0] for r in runs),
-                         "wall_us": 1e6 * statistics.median(r[1] for r in runs),
-                         "contacts_per_body": runs[0][2],
-                         "deterministic": len({r[3] for r in runs}) == 1})
+            got = runs[(variant, n)]
+            rows.append({"bodies": n, "runs": len(got),
+                         "cpu_us": 1e6 * statistics.median(r[0] for r in got),
+                         "wall_us": 1e6 * statistics.median(r[1] for r in got),
+                         "contacts_per_body": got[0][2],
+                         "deterministic": len({r[3] for r in got}) == 1})
             row = rows[-1]
             if verbose:
                 print(f"{variant:>12} {n:6d} {row['cpu_us']:11.1f} {row['wall_us']:12.1f} "
@@ -133,9 +148,10 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--bodies", type=int, nargs="+", default=[100, 1000])
     parser.add_argument("--steps", type=int, default=1500)
+    parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--json", action="store_true", help="print one JSON line only")
     args = parser.parse_args(argv)
-    result = probe(args.bodies, args.steps, verbose=not args.json)
+    result = probe(args.bodies, args.steps, verbose=not args.json, rounds=args.rounds)
     if args.json:
         print(json.dumps(result))
     return 0

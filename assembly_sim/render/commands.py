@@ -409,11 +409,13 @@ def add_render_commands(sub: Any) -> None:
     p = sub.add_parser("plot", help="plot saved runs to PNG: error curves overlaid, "
                                     "trajectories, final frame")
     p.add_argument("run_dirs", nargs="+", metavar="DIR",
-                   help="run directories (summary.json, history.npz); several overlay. A "
-                        "sweep's --out (sweep.json): the metric against each grid key")
+                   help="run directories (summary.json, history.npz): several share one "
+                        "plot (error curves overlaid, trajectories and final frames side by "
+                        "side). A sweep's --out (sweep.json): the metric against each grid key")
     p.add_argument("--kind", choices=tuple(PLOT_NAMES), default="error",
                    help="error: error curves (semilogy, one line per run when several); "
-                        "trajectories: paths, start '+', end 'o'; final: the last frame")
+                        "trajectories: paths, start '+', end 'o', a panel per run; final: the "
+                        "last frame, a panel per run")
     p.add_argument("--robots", metavar="I,J,...", help="robots drawn by --kind trajectories")
     p.add_argument("--metric", metavar="NAME",
                    help="a sweep folder's metric to draw, e.g. final_error (default: "

@@ -271,6 +271,14 @@ MEANINGS: dict[str, str] = {
     "supervisor.backoff": "a holding robot's goal is its anchor moved this far outward",
     "supervisor.settle_margin": "a settle phase pushes until every target is met within "
                                 "this fraction of its tolerances",
+    "supervisor.turned_tol": '`goal.plan = "closed"`: at a checkpoint after a turn, the part '
+                             "just turned farther than this off the plan's pose re-plans",
+    "supervisor.turned_angle_tol_deg": "... or turned this many degrees off it (modulo its "
+                                       "symmetry)",
+    "supervisor.part_tol": '`goal.plan = "closed"`: any other part farther than this off the '
+                           "plan's pose at a checkpoint re-plans (and is brought in again)",
+    "supervisor.part_angle_tol_deg": "... or turned this many degrees off it (modulo its "
+                                     "symmetry)",
 }
 
 #: defaults that are computed, or clearer in words

@@ -191,6 +191,13 @@ class Supervisor:
     settle_margin : a settle phase pushes until every target is met within this fraction
         of its tolerances, then its goals freeze; it pushes again (a re-plan) if the
         targets are no longer met within the tolerances themselves.
+    turned_tol, turned_angle_tol_deg : ``goal.plan = "closed"``: at a checkpoint after a
+        part is turned, that part may be this far [length] and this many degrees (modulo
+        its symmetry) off the plan's pose; beyond, the planner re-plans (and turns it
+        again where it is when within ``turned_tol`` of its turning place).
+    part_tol, part_angle_tol_deg : the same for every other part at a checkpoint (the
+        part just staged, the staged ones, the ones waiting); a re-plan leaves parts this
+        near their staging poses staged and brings the others in again.
     """
 
     lead: float = bound(1.0, gt=0.0)
@@ -211,6 +218,10 @@ class Supervisor:
     angle_radius: float | None = bound(None, gt=0.0)
     backoff: float = bound(0.6, min=0.0)
     settle_margin: float = bound(0.5, gt=0.0, max=1.0)
+    turned_tol: float = bound(1.0, gt=0.0)
+    turned_angle_tol_deg: float = bound(6.0, gt=0.0, max=180.0)
+    part_tol: float = bound(2.0, gt=0.0)
+    part_angle_tol_deg: float = bound(10.0, gt=0.0, max=180.0)
 
 
 def part_density(part: Part, default: float) -> float:

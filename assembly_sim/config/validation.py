@@ -250,6 +250,12 @@ EFFECTS: tuple[Effect, ...] = (
            lambda s: "no goal phase runs closed loop",
            lambda s: 'use engine = "physics" with goal.plan = "closed" or anchored goal '
                      "segments", ("engine", "goal.plan", "goal.phases", "goal.shape")),
+    # a plan's checkpoints (planning.closed): anchored goal segments have none
+    Effect(("supervisor.turned_tol", "supervisor.turned_angle_tol_deg", "supervisor.part_tol",
+            "supervisor.part_angle_tol_deg"),
+           lambda s: s.engine == "physics" and s.goal.plan == "closed",
+           lambda s: f"goal.plan = {_text(s.goal.plan)} has no plan checkpoints",
+           lambda s: 'use goal.plan = "closed"', ("engine", "goal.plan")),
     Effect(("robots.delta",),
            lambda s: s.robots.epsilon is None or (s.engine == "physics"
                                                   and s.physics.wait_factor is None),

@@ -6,12 +6,16 @@ timed exactly as ``goal.plan = "auto"`` runs them, handed to the closed-loop
 Every phase that ends with a part staged (the hold after its team has walked behind it,
 ``wait behind part k``) is a checkpoint: the supervisor compares the observed part poses
 with the plan's (:attr:`timeline.PlannedPhase.parts`, every part, not only the one just
-staged) and, when one is farther than the planner's ``stray_tol`` or turned by more than
-``stray_deg`` (modulo its symmetry), :class:`PlanReplanner` plans again through the same
-planner (:func:`planner.plan_assembly`) from the observed part poses and robot positions,
-with the same targets, teams and eps. Parts within the tolerance of their staging poses
-are left where they are (the planner's *staged* parts); the others are brought in again.
-The new plan's phases are checked the same way.
+staged) and, when one is off by more than its tolerance, :class:`PlanReplanner` plans
+again through the same planner (:func:`planner.plan_assembly`) from the observed part poses
+and robot positions, with the same targets, teams and eps. The tolerances are scenario
+keys (``[supervisor]``, handed to the planner's settings by
+``scenario.planner_settings``): the part just turned may be ``turned_tol`` off and
+``turned_angle_tol_deg`` out (modulo its symmetry; the planner's ``stray_tol`` and
+``stray_deg``), every other part ``part_tol`` and ``part_angle_tol_deg`` (``staged_tol``,
+``staged_deg``). Parts within the latter of their staging poses are left where they are
+(the planner's *staged* parts); the others are brought in again. The new plan's phases are
+checked the same way.
 
 Re-plans are functions of the observed poses only, so the same seed re-plans at the same
 steps; every one is recorded in the summary's ``supervisor`` block (its step and why).
@@ -80,9 +84,10 @@ class PlanReplanner:
     def stray(self, phase: CheckedPhase, parts: np.ndarray) -> str | None:
         """The first part off its planned pose at the end of ``phase``, in words (None:
         none strayed): the part just turned farther than ``stray_tol`` or turned by more
-        than ``stray_deg`` (correcting it there is another turn), any other part by more
-        than ``staged_tol`` / ``staged_deg`` (correcting a staged part means bringing it
-        in again)."""
+        than ``stray_deg`` (``supervisor.turned_tol`` / ``turned_angle_tol_deg``;
+        correcting it there is another turn), any other part by more than ``staged_tol``
+        / ``staged_deg`` (``supervisor.part_tol`` / ``part_angle_tol_deg``; correcting a
+        staged part means bringing it in again)."""
         s = self.settings
         staged = phase.checkpoint == "staged"
         checked = phase.part  # the part just turned or staged

@@ -33,11 +33,11 @@ from ..goals.formations import formation_points
 from .closed import PlanReplanner, checked_phases
 from .fragment import goal_phases
 from .geometry import polygon_gap
-from .planner import Part, Plan, Problem, plan_assembly
+from .planner import Part, Plan, Problem, Settings, plan_assembly
 from .shapes import PartShape
 
 __all__ = ["SETTLE_STEPS", "believed_eps", "groups_of", "plan_problem", "planned_scenario",
-           "scenario_plan", "target_poses"]
+           "planner_settings", "scenario_plan", "target_poses"]
 
 #: Control steps a planned run goes on after the plan's last phase (the parts at rest).
 SETTLE_STEPS = 100
@@ -132,7 +132,23 @@ def plan_problem(scenario: Scenario, outlines: Sequence[Any], starts: Sequence[A
     p = scenario.physics
     return Problem(box=tuple(float(v) for v in p.box),  # type: ignore[arg-type]
                    parts=parts, robots=np.asarray(robots, float), eps=believed_eps(scenario),
-                   robot_radius=float(p.robot_radius), gain=float(p.translate_gain))
+                   robot_radius=float(p.robot_radius), gain=float(p.translate_gain),
+                   settings=planner_settings(scenario))
+
+
+def planner_settings(scenario: Scenario) -> Settings:
+    """The planner's settings for ``scenario``: the defaults, with the closed loop's
+    checkpoint tolerances (``supervisor.turned_tol`` ... ``supervisor.part_angle_tol_deg``,
+    defaults the planner's own). The checks and the planner share them, so a re-plan
+    corrects what its checkpoint found: a turned part off by more than ``turned_tol`` is
+    moved back to its turning place before it turns again, and a part more than
+    ``part_tol`` (or ``part_angle_tol_deg``) off its staging pose is brought in again,
+    one within both is left staged."""
+    sup = scenario.supervisor
+    return dataclasses.replace(Settings(), stray_tol=float(sup.turned_tol),
+                               stray_deg=float(sup.turned_angle_tol_deg),
+                               staged_tol=float(sup.part_tol),
+                               staged_deg=float(sup.part_angle_tol_deg))
 
 
 def _key(problem: Problem) -> str:

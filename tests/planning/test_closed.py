@@ -28,11 +28,13 @@ def checkpoints(run: Run) -> list[tuple[int, str]]:
             if isinstance(p, CheckedPhase) and p.expect]
 
 
-def displaced_run(label: str, dx: float, dy: float, turn_deg: float) -> Run:
+def displaced_run(label: str, dx: float, dy: float, turn_deg: float,
+                  supervisor: str = "") -> Run:
     """A closed-loop run of the one-diamond plan (2423 control steps; a re-plan from its
     last checkpoint takes about 2100) in which the part is shoved (``dx``,
-    ``dy``, turned by ``turn_deg``) 20 steps before the checkpoint ``label`` ends."""
-    run = Run(loads(closed()))
+    ``dy``, turned by ``turn_deg``) 20 steps before the checkpoint ``label`` ends;
+    ``supervisor``: lines of its ``[supervisor]`` table."""
+    run = Run(loads(closed() + (f"\n[supervisor]\n{supervisor}\n" if supervisor else "")))
     run.reset()
     end = next(step for step, lab in checkpoints(run) if lab.startswith(label))
     while run.k < end - 20:
@@ -76,6 +78,58 @@ def test_a_part_turned_after_its_turn_is_turned_again():
     shoved.setup.plant.world.parts[0].angle += math.radians(25.0)
     shoved.run_to_end()
     assert not shoved.result().summary["assembly"]["success"]
+
+
+def with_tolerances(lines: str) -> str:
+    """The closed-loop one-diamond scenario with ``[supervisor]`` lines."""
+    return closed() + f"\n[supervisor]\n{lines}\n"
+
+
+@pytest.mark.parametrize("lines, reason", [
+    ("turned_tol = 0.001", "turn part 0 (hold): part 0 is 0.1"),
+    ("turned_angle_tol_deg = 0.01", "turn part 0 (hold): part 0 is 0.1"),
+    ("part_tol = 0.001", "wait behind part 0 (hold): part 0 is 0.3"),
+])
+def test_a_tight_checkpoint_tolerance_re_plans_where_the_default_does_not(lines, reason):
+    # unshoved, the part ends its turn 0.16 off and 0.4 degrees askew, and is staged 0.35
+    # off and 2.2 degrees askew: within the defaults (1.0, 6; 2.0, 10)
+    assert a.run(loads(closed())).summary["supervisor"]["replans"] == 0
+    report = a.run(loads(with_tolerances(lines))).summary["supervisor"]
+    assert report["replans"] >= 1
+    assert report["events"][0]["reason"].startswith(reason)
+    tol = lines.split(" = ")[1]
+    assert f"(tolerance {tol}," in report["events"][0]["reason"] or \
+        f", {tol} deg)" in report["events"][0]["reason"]
+
+
+@pytest.mark.parametrize("shove, lines", [
+    (("turn part 0", 0.0, 0.0, 25.0), "turned_angle_tol_deg = 40.0"),
+    (("wait behind part 0", 0.0, 3.0, 0.0), "part_tol = 4.0"),
+])
+def test_a_loose_checkpoint_tolerance_lets_a_shoved_part_go_on(shove, lines):
+    # the defaults re-plan these shoves (the two tests above)
+    assert displaced_run(*shove).result().summary["supervisor"]["replans"] == 1
+    assert displaced_run(*shove, supervisor=lines).result().summary["supervisor"][
+        "replans"] == 0
+
+
+def test_the_default_tolerances_given_as_keys_change_nothing():
+    lines = ("turned_tol = 1.0\nturned_angle_tol_deg = 6.0\npart_tol = 2.0\n"
+             "part_angle_tol_deg = 10.0")
+    shoved = displaced_run("wait behind part 0", 0.0, 3.0, 0.0).result().summary
+    given = displaced_run("wait behind part 0", 0.0, 3.0, 0.0, lines).result().summary
+    for key in ("supervisor", "parts_final", "robots_final", "goals_final", "assembly"):
+        assert shoved[key] == given[key]
+
+
+@pytest.mark.slow
+def test_the_hexagon_re_plans_more_with_a_tight_turn_tolerance():
+    """planned/hexagon closed loop, impulse noise 0.2, seed 2: no re-plan with the
+    defaults; with ``turned_tol = 0.05`` every turn that ends farther off re-plans (7)."""
+    changes = {"seed": 2, "physics.impulse_noise": 0.2, "goal.plan": "closed"}
+    default = a.run(a.load("planned/hexagon", changes)).summary["supervisor"]["replans"]
+    tight = a.run(a.load("planned/hexagon", changes | {"supervisor.turned_tol": 0.05}))
+    assert tight.summary["supervisor"]["replans"] > default
 
 
 @pytest.mark.parametrize("value, words", [("open", "goal.plan"), ("yes", "goal.plan")])

@@ -60,12 +60,15 @@ class EngineLoad:
     robot_starts : a check of the robots' (n, 2) start points the engine needs; config
         cannot compute formations (``goals`` sits above it), so the builder and
         ``assembly-sim validate`` call it with them.
+    robot_bytes : (why, bytes) per robot in place of ``PER_ROBOT``, for an engine whose
+        working arrays are smaller (the discrete engine's fused kernel).
     """
 
     memory: Mapping[str, int] = field(default_factory=dict)
     work: Mapping[str, float] = field(default_factory=dict)
     goal_steps_per_control_step: int = 1
     robot_starts: Callable[[Any], None] | None = None
+    robot_bytes: tuple[str, int] | None = None
 
 
 @dataclass(frozen=True)
@@ -111,8 +114,9 @@ def estimate(s: Scenario, load: EngineLoad | None = None) -> Budget:
     load = load or EngineLoad()
     n, steps = s.robots.count, s.steps
     commands = registry.engine(s.engine).kind == "commands"
+    why, per_robot = load.robot_bytes or ("robots.count", PER_ROBOT)
     memory: dict[str, int] = {"interpreter and modules": BASE,
-                              "robots (robots.count)": PER_ROBOT * n}
+                              f"robots ({why})": per_robot * n}
     memory.update(load.memory)
     if not commands:
         return Budget(memory, 0, 0, 0.0, dict(load.work))

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from functools import partial
 from typing import TYPE_CHECKING
 
+from ..core import registry
 from ..core.errors import ScenarioError
 from ..core.wire import FOOT_M, MAX_MAGNITUDE, SCALE, max_distance
 from .budget import EngineLoad
@@ -32,7 +33,7 @@ from .parts import Part, scenario_parts
 if TYPE_CHECKING:
     from .scenario import Scenario
 
-__all__ = ["PhysicsTiming", "check_continuous", "check_hardware", "check_physics",
+__all__ = ["PhysicsTiming", "check_continuous", "check_discrete", "check_hardware", "check_physics",
            "physics_outlines", "physics_timing"]
 
 #: bytes per pymunk body: the body, its shape, two friction joints and their wrappers
@@ -40,6 +41,8 @@ PER_BODY = 4096
 #: bytes per robot and continuous solver sample: the solution (3 n floats) and the error
 #: arrays made from it (measured ~62)
 PER_SOLVER_SAMPLE = 80
+#: bytes per robot on the discrete engine's fused kernel (``check_discrete``)
+PER_FAST_ROBOT = 128
 
 
 def check_hardware(s: Scenario) -> None:
@@ -281,6 +284,15 @@ def check_physics(s: Scenario) -> EngineLoad:
         robot_starts=partial(check_robot_starts, radius=p.robot_radius, box=p.box,
                              parts=starts, shapes=outlines, key=key),
     )
+
+
+def check_discrete(s: Scenario) -> EngineLoad:
+    """The discrete engine's robots cost less on its fused kernel, which keeps only the
+    poses, eps and goals (measured 122 bytes a robot in all at 10^6 and 4 x 10^6 robots x
+    200 steps, 2 pose samples included) than on the plain numpy path (``PER_ROBOT``)."""
+    if registry.fast_path(s) is None:
+        return EngineLoad()
+    return EngineLoad(robot_bytes=("robots.count, on the fused kernel", PER_FAST_ROBOT))
 
 
 def check_continuous(s: Scenario) -> EngineLoad:

@@ -117,6 +117,7 @@ ENGINES: dict[str, EngineSpec] = {
             features=frozenset(FEATURES) - _PARTS,
             description="kinematic unicycles, eq. 2.15 with odometry noise (numpy; a fused "
                         "numba kernel for the core policy)",
+            check="assembly_sim.config.checks:check_discrete",
             fast=FastPath(
                 run="assembly_sim.kinematic.fast.runner:run_fast",
                 blocker="assembly_sim.kinematic.fast.eligibility:blocker",

@@ -110,20 +110,6 @@ def test_every_bundled_scenario_fits_well_inside_the_limits():
         assert budget.total - BASE < limits.MEMORY_LIMIT / 100, name
 
 
-def test_the_estimate_is_not_below_what_a_run_allocates():
-    s = a.load(WORD, ("robots.count=20000", "steps=20", "record.poses_every=1",
-                      "start.shape=circle", "goal.shape=circle"))
-    a.run(s.with_changes(steps=1))  # imports: counted in the estimate's constant BASE
-    sized = estimate(s, engine_load(s)).total - BASE
-    tracemalloc.start()
-    try:
-        a.run(s)
-        _, peak = tracemalloc.get_traced_memory()
-    finally:
-        tracemalloc.stop()
-    assert peak <= sized <= 8 * peak
-
-
 def test_physics_wait_bound_uses_the_thesis_formulas():
     s = a.load("assembly_hexagon")
     t = physics_timing(s)
@@ -167,3 +153,27 @@ def test_a_unit_m_at_which_every_translation_rounds_to_zero_is_rejected():
 def test_format_bytes():
     assert format_bytes(512) == "512 B"
     assert format_bytes(8 * 1024**3) == "8.0 GiB"
+
+
+@pytest.mark.parametrize("path", ["plain", "fast"])
+def test_the_estimate_is_not_below_what_either_kinematic_path_allocates(path):
+    s = a.load(WORD, ("robots.count=20000", "steps=20", "record.poses_every=1",
+                      "start.shape=circle", "goal.shape=circle", f"kinematic.path={path}"))
+    a.run(s.with_changes(steps=1))  # imports (and the kernel's compile): in BASE
+    sized = estimate(s, engine_load(s)).total - BASE
+    tracemalloc.start()
+    try:
+        a.run(s)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak <= sized <= 8 * peak
+
+
+def test_the_fused_kernel_lets_the_largest_ensemble_through():
+    """10^7 robots (limits.MAX_ROBOTS) x 200 steps took 1.3 GB on the kernel; the plain
+    path's per-robot arrays would not fit in the memory limit."""
+    big = ("robots.count=10000000", "steps=200")
+    fast = a.load(WORD, big)
+    assert "fused kernel" in " ".join(estimate(fast, engine_load(fast)).memory)
+    assert "memory" in error(WORD, *big, "kinematic.path=plain")

@@ -48,6 +48,9 @@ def plan_text(scenario: Any, source: str) -> tuple[str, Any]:
     planned = planned_scenario(scenario, outlines, starts, targets, steps="fit")
     per = scenario.physics.goal_steps_per_control_step
     table = scenario_table(planned)
+    # the written phases run open loop, where no [supervisor] key counts (loading the file
+    # would refuse one, e.g. a closed-loop tolerance the source set)
+    table.pop("supervisor", None)
     defaults = scenario_table(loads('name = "defaults"'))
     teams = "; ".join(f"part {j}: robots {', '.join(map(str, t))}"
                       for j, t in enumerate(plan.teams) if t)

@@ -122,6 +122,17 @@ def test_the_default_tolerances_given_as_keys_change_nothing():
         assert shoved[key] == given[key]
 
 
+def test_a_written_plan_of_a_closed_loop_scenario_with_tolerances_loads(tmp_path):
+    from assembly_sim.cli import main
+
+    src = tmp_path / "one.toml"
+    src.write_text(with_tolerances("turned_tol = 0.5\nlead = 2.0"))
+    out = tmp_path / "plan.toml"
+    assert main(["plan", str(src), "--out", str(out), "--quiet"]) == 0
+    written = a.load(out)  # open-loop phases: the [supervisor] keys would have no effect
+    assert written.goal.phases and written.supervisor == type(written.supervisor)()
+
+
 @pytest.mark.slow
 def test_the_hexagon_re_plans_more_with_a_tight_turn_tolerance():
     """planned/hexagon closed loop, impulse noise 0.2, seed 2: no re-plan with the

@@ -17,6 +17,7 @@ import dataclasses
 import difflib
 import functools
 import math
+import re
 import types
 import typing
 from typing import Any, Literal, TypeGuard, get_args, get_origin, get_type_hints
@@ -254,9 +255,12 @@ def parse(cls: type, table: dict[str, Any], source: str, prefix: str = "") -> An
     try:
         return cls(**values)
     except ScenarioError as err:
-        # A section's own cross-field check names its keys relative to the section.
-        where = f"{prefix}." if prefix else ""
-        raise ScenarioError(f"{source}: {where}{err}") from None
+        # A section's own cross-field check names its keys relative to the section
+        # ("until = 5 must exceed ..."), or speaks of the section as a whole.
+        text = str(err)
+        first = re.split(r"[ =.\[]", text, maxsplit=1)[0]
+        where = "" if not prefix else f"{prefix}." if first in values else f"{prefix}: "
+        raise ScenarioError(f"{source}: {where}{text}") from None
 
 
 def _has_nan(value: Any) -> bool:

@@ -51,3 +51,12 @@ def test_set_grid_and_sweep_values_are_parsed_by_one_function(value, expected):
         messages.append(str(err.value))
     assert all(m.endswith(f"noise.alpha1={value}: {expected}") for m in messages), messages
     assert load(BASE, ["noise.alpha1=1"]).noise.alpha1 == parse_sets(["noise.alpha1=1"])[0][1]
+
+
+def test_a_table_s_own_check_is_set_off_from_the_table_s_name():
+    """A cross-field check that speaks of the whole table follows its name after a colon;
+    one that names a key of the table is joined to it with a dot."""
+    with pytest.raises(ScenarioError) as err:
+        load("assembly_hexagon_planned",
+             ["goal.phases.0.segments=[{hold=true, move_by=[1, 2]}]"])
+    assert "goal.phases[0].segments[0]: a goal segment is exactly one of" in str(err.value)

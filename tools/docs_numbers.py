@@ -177,7 +177,7 @@ def measure_bench() -> dict[str, Any]:
     """
     out: dict[str, Any] = dict(load_numbers().get("bench", {}).get("values", {}))
     for key, script, args in (
-        ("physics_vs_box2d", "bench_physics_vs_box2d.py", ("--repeat", "3")),
+        ("physics_vs_box2d", "bench_physics_vs_box2d.py", ("--repeat", "5")),
         ("physics_scale", "bench_physics_scale.py", ("--repeat", "3")),
         ("kinematic_fast", "bench_kinematic_fast.py", ()),
         ("kinematic_large", "bench_kinematic_large.py", ()),

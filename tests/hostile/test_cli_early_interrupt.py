@@ -1,13 +1,16 @@
-"""A Ctrl-C at any moment of a command, even while it is still importing, is the one-line
-``interrupted`` message and exit 130, never a traceback.
+"""A Ctrl-C at any moment of a command once ``cli.main`` has started, even while it is
+still importing what the command needs (numpy, the engines: most of the first ~0.3 s), is
+the one-line ``interrupted`` message and exit 130, never a traceback.
 
-The window before ``cli.main`` installs its handling is only the import of
+``main`` installs its handling before it imports anything heavy. What comes before it is
+Python's own start (the interpreter and ``site``) and the import of
 ``assembly_sim/__init__`` (lazy, PEP 562) and ``assembly_sim/cli`` (stdlib ``os``,
-``signal``, ``sys``, ``contextlib``): everything else is imported inside it. What comes
-before that is Python's own start (the interpreter and ``site``): a SIGINT there either
-kills the process before Python has a handler (exit -2, no output) or lands in ``site``,
-which is no code of ours. So the delays count from the end of this interpreter's own
-start, measured here as the wall time of ``python -c pass``.
+``signal``, ``sys``, ``contextlib``): a few milliseconds from bytecode, more where the
+sources are compiled at every start (``PYTHONDONTWRITEBYTECODE`` in a fresh clone). A
+SIGINT there either kills the process before Python has a handler (exit -2, no output) or
+is Python's own KeyboardInterrupt, before any code of ours can catch it. So the delays
+count from the moment ``main`` handles signals: when the process catches SIGTERM
+(``/proc/PID/status``), which only ``main``'s handling does.
 """
 
 from __future__ import annotations
@@ -21,7 +24,8 @@ from pathlib import Path
 
 import pytest
 
-pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"),
+                                reason="POSIX signals, /proc")
 
 
 def _command() -> list[str]:
@@ -32,14 +36,19 @@ def _command() -> list[str]:
     return [found] if found else [sys.executable, "-m", "assembly_sim"]
 
 
-def _python_start() -> float:
-    """The longest of three ``python -c pass`` (interpreter and site, no code of ours)."""
-    times = []
-    for _ in range(3):
-        began = time.monotonic()
-        subprocess.run([sys.executable, "-c", "pass"], check=True)
-        times.append(time.monotonic() - began)
-    return max(times)
+def _main_handles_signals(proc: subprocess.Popen[str]) -> None:
+    """Wait until ``main``'s signal handling is in place (it catches SIGTERM)."""
+    deadline = time.monotonic() + 60
+    while proc.poll() is None and time.monotonic() < deadline:
+        try:
+            status = Path(f"/proc/{proc.pid}/status").read_text()
+        except OSError:
+            return
+        caught = next(int(line.split()[1], 16) for line in status.splitlines()
+                      if line.startswith("SigCgt:"))
+        if caught >> (signal.SIGTERM - 1) & 1:
+            return
+        time.sleep(0.001)
 
 
 @pytest.mark.timeout(180)
@@ -48,11 +57,11 @@ def _python_start() -> float:
     ["validate", "assembly_hexagon"],
 ])
 def test_an_early_ctrl_c_is_one_line_and_exit_130(command):
-    start = _python_start()
     for delay in (0.0, 0.05, 0.1, 0.2):
         proc = subprocess.Popen(_command() + command, stdout=subprocess.PIPE,
                                 stderr=subprocess.PIPE, text=True)
-        time.sleep(start + delay)
+        _main_handles_signals(proc)
+        time.sleep(delay)
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=120)
         if proc.returncode == 0:
@@ -74,3 +83,14 @@ def test_sigint_the_moment_it_starts_never_shows_a_traceback():
         assert proc.returncode in (-signal.SIGINT, 130, 0), (proc.returncode, err)
         if proc.returncode == 130:
             assert "Traceback" not in err, err
+
+
+def test_nothing_heavy_is_imported_before_main_handles_signals():
+    """The window before ``main``'s handling is only the entry point's own import: the
+    console script's ``from assembly_sim.cli import main`` loads no numpy, no engine."""
+    probe = ("import sys; from assembly_sim.cli import main; "
+             "print(sorted(m for m in ('numpy', 'pymunk', 'argparse', 'assembly_sim.config')"
+             " if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         check=True).stdout.strip()
+    assert out == "[]", out

@@ -22,6 +22,7 @@ import os
 import shutil
 import stat
 import struct
+import sys
 import tempfile
 import zipfile
 import zlib
@@ -456,6 +457,14 @@ def _finite_float(text: str) -> float:
     return value
 
 
+def _bounded_int(text: str) -> int:
+    # int() refuses more digits than sys.get_int_max_str_digits() with advice for a
+    # programmer (raise the limit); a file's reader needs to hear what is wrong with it
+    if len(text.lstrip("-")) > sys.get_int_max_str_digits() > 0:
+        raise ValueError(f"an integer has more than {sys.get_int_max_str_digits()} digits")
+    return int(text)
+
+
 def read_json_file(path: str | Path, hint: str = "", max_bytes: int = MAX_JSON_BYTES) -> Any:
     """Strict JSON from an untrusted file, or a one-line :class:`ScenarioError`.
 
@@ -471,7 +480,8 @@ def read_json_file(path: str | Path, hint: str = "", max_bytes: int = MAX_JSON_B
     except UnicodeDecodeError as err:
         raise ScenarioError(f"{path}: not UTF-8 text (byte {err.start})") from None
     try:
-        return json.loads(text, parse_constant=_reject_constant, parse_float=_finite_float)
+        return json.loads(text, parse_constant=_reject_constant, parse_float=_finite_float,
+                          parse_int=_bounded_int)
     except json.JSONDecodeError as err:
         raise ScenarioError(f"{path}: not valid JSON (line {err.lineno}): {err.msg}") from None
     except ValueError as err:  # a rejected token, an int of more than 4300 digits

@@ -339,3 +339,23 @@ def test_a_signal_during_the_kernel_call_is_not_lost(monkeypatch) -> None:
                       np.ones(3), np.ones(3), 5, threads=1)
     finally:
         signal.signal(signal.SIGINT, previous)
+
+
+def test_numba_is_imported_with_signals_held(monkeypatch) -> None:
+    """A signal handled inside an extension module's import comes back as an ImportError
+    (seen: 'numba._devicearray failed to import', exit 70 instead of 130), so the kernel's
+    import runs with SIGINT held like the call."""
+    import signal
+
+    from assembly_sim.kinematic.fast import api
+
+    seen = []
+    monkeypatch.setattr(api, "_skip_blas_probe",
+                        lambda: seen.append(signal.getsignal(signal.SIGINT)))
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        run_steps(np.zeros(3), np.zeros(3), np.zeros(3), np.ones(3), np.ones(3), np.ones(3),
+                  np.ones(3), 2, threads=1)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert seen and seen[0] is not signal.default_int_handler

@@ -155,8 +155,12 @@ def run_steps(
     inplace : advance x, y and theta themselves (C-contiguous float64 arrays), which saves
         their copies (24 MB at 10^6 robots); the result's x, y, theta are then views of them.
     """
-    _skip_blas_probe()
-    from .kernel import run_batch, run_one, run_wide
+    # A signal handled inside an extension module's import is re-raised as an ImportError
+    # ("numba._devicearray failed to import": exit 70 instead of 130): numba is imported
+    # with signals held, as the kernel call below is.
+    with held_signals():
+        _skip_blas_probe()
+        from .kernel import run_batch, run_one, run_wide
 
     steps = int(steps)
     first_step = int(first_step)

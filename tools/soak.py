@@ -10,7 +10,9 @@ Not part of the default tests. Three parts, each sized by flags:
    key of ``config.scenario.Scenario`` gets a strategy from its type hint and bounds,
    capped in size (robots, steps, samples, horizon, iterations) so each runs in seconds;
    each draw overrides a few keys of a bundled scenario of a random engine (discrete,
-   continuous, physics; the hardware engine is left out).
+   continuous, physics; the hardware engine is left out). A drawn key that the scenario
+   would refuse as having no effect (another engine's, another shape's) is dropped from
+   the draw, so that the rest of it still runs.
 
 With ``--extremes`` the random scenarios also take values at the edges of the schema:
 each float key sometimes gets its bound (``min``, ``max``, just inside ``gt`` / ``lt``,
@@ -36,6 +38,7 @@ import argparse
 import dataclasses
 import math
 import multiprocessing as mp
+import re
 import sys
 import time
 import traceback
@@ -80,6 +83,33 @@ def _finite(value: Any) -> bool:
     return True
 
 
+_NO_EFFECT = re.compile(r": ([\w.\[\]]+) = .* has no effect")
+
+
+def _applicable(name: str, overrides: dict[str, Any]) -> dict[str, Any]:
+    """``overrides`` without the keys the scenario would refuse as having no effect.
+
+    A random draw mostly sets keys another engine or shape reads; refusing those is
+    tested elsewhere (tests/config/test_effect.py), and dropping them keeps the draw's
+    other values in play instead of rejecting the whole case.
+    """
+    import assembly_sim as a
+    from assembly_sim.core.errors import ScenarioError
+
+    kept = dict(overrides)
+    while kept:
+        try:
+            a.load(name, kept)
+        except ScenarioError as err:
+            match = _NO_EFFECT.search(str(err))
+            if match is None or match.group(1) not in kept:
+                break
+            del kept[match.group(1)]
+        else:
+            break
+    return kept
+
+
 def run_case(case: tuple[str, dict[str, Any]]) -> tuple[str, str, bool]:
     """Run one (scenario name, overrides) case; returns (outcome, detail, warned)."""
     import assembly_sim as a
@@ -89,7 +119,7 @@ def run_case(case: tuple[str, dict[str, Any]]) -> tuple[str, str, bool]:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", RuntimeWarning)
         try:
-            scenario = a.load(name, overrides)
+            scenario = a.load(name, _applicable(name, overrides))
         except ScenarioError as err:
             outcome, detail = "rejected", str(err)
         except Exception:  # noqa: BLE001 - a crash is what the soak counts

@@ -3,22 +3,16 @@
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from ._tool import load_tool
+
 pytest.importorskip("Box2D", reason="the Box2D package (pybox2d) is an optional benchmark peer")
 
-_PATH = Path(__file__).resolve().parents[2] / "tools" / "box2d_hexagon.py"
-_spec = importlib.util.spec_from_file_location("box2d_hexagon", _PATH)
-assert _spec is not None and _spec.loader is not None
-port = importlib.util.module_from_spec(_spec)
-sys.modules[_spec.name] = port  # dataclasses look their module up there
-_spec.loader.exec_module(port)
+port = load_tool("box2d_hexagon")
 
 
 def test_goal_phases_start_from_the_goal_at_step_until_minus_one() -> None:

@@ -3,20 +3,13 @@ deterministic variant from one that is not."""
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import pymunk
 
 from assembly_sim.physics.world import _add_friction_joints
 
-_PATH = Path(__file__).resolve().parents[2] / "tools" / "probe_chipmunk_scaling.py"
-_spec = importlib.util.spec_from_file_location("probe_chipmunk_scaling", _PATH)
-assert _spec is not None and _spec.loader is not None
-probe = importlib.util.module_from_spec(_spec)
-sys.modules[_spec.name] = probe
-_spec.loader.exec_module(probe)
+from ._tool import load_tool
+
+probe = load_tool("probe_chipmunk_scaling")
 
 
 def _joint_settings(space: pymunk.Space) -> list[tuple[str, float, float]]:

@@ -3,16 +3,9 @@ rest of a random draw still runs (instead of most draws ending as 'rejected').""
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
+from ._tool import load_tool
 
-_PATH = Path(__file__).resolve().parents[2] / "tools" / "soak.py"
-_spec = importlib.util.spec_from_file_location("soak", _PATH)
-assert _spec is not None and _spec.loader is not None
-soak = importlib.util.module_from_spec(_spec)
-sys.modules[_spec.name] = soak
-_spec.loader.exec_module(soak)
+soak = load_tool("soak")
 
 
 def test_keys_without_effect_are_dropped_and_the_rest_kept() -> None:

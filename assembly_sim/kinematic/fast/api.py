@@ -155,13 +155,6 @@ def run_steps(
     inplace : advance x, y and theta themselves (C-contiguous float64 arrays), which saves
         their copies (24 MB at 10^6 robots); the result's x, y, theta are then views of them.
     """
-    # A signal handled inside an extension module's import is re-raised as an ImportError
-    # ("numba._devicearray failed to import": exit 70 instead of 130): numba is imported
-    # with signals held, as the kernel call below is.
-    with held_signals():
-        _skip_blas_probe()
-        from .kernel import run_batch, run_one, run_wide
-
     steps = int(steps)
     first_step = int(first_step)
     if steps < 0 or first_step < 0:
@@ -205,11 +198,15 @@ def run_steps(
     sign = -1.0 if dispersion else 1.0
     common = (float(turn), float(saturation), low, sign, first_step, steps, rec_idx, pose_idx)
 
-    # numba's compiler (or its cache loader) calls back into Python, where an exception a
-    # signal handler raises is printed and dropped: a Ctrl-C then would be lost and the run
-    # go on. The compiled loop itself never runs Python, so holding the signal until the
-    # kernel returns delays no interrupt.
+    # Signals are held while numba is imported and the kernel runs: a signal handled inside
+    # an extension module's import comes back as an ImportError ("numba._devicearray failed
+    # to import": exit 70, not 130), and numba's compiler (or its cache loader) calls back
+    # into Python, where the exception a handler raises is printed and dropped, so the run
+    # would go on. The compiled loop itself never runs Python: the hold delays no interrupt.
     with held_signals():
+        _skip_blas_probe()
+        from .kernel import run_batch, run_one, run_wide
+
         if threads == 1:
             for b in range(batch):  # the same bits as run_batch's row b
 
